@@ -1,0 +1,172 @@
+"""Drag and lift coefficients of an inclined spheroid, and the flow forces.
+
+Holzer and Sommerfeld (2008) give C_D of a non-spherical particle from three
+sphericities; the paper (Eqs. 10-12) evaluates it with the flow parallel and
+normal to the major axis and blends the two over the inclination after Mando
+and Rosendahl (2010), who also supply the lift coefficient. These functions are
+the only place in the project where drag and lift are computed: the analytic
+thresholds and the DEM flow engine both call them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .options import ModelOptions
+from .shape import sphericities
+
+__all__ = [
+    "holzer_sommerfeld_cd",
+    "DragModel",
+    "flow_force",
+]
+
+
+def holzer_sommerfeld_cd(re, phi, phi_par, phi_perp):
+    r"""Drag coefficient of a non-spherical particle, Holzer and Sommerfeld (2008), Eq. (9).
+
+    .. math::
+        C_D = \frac{8}{Re}\frac{1}{\sqrt{\Phi_\parallel}}
+            + \frac{16}{Re}\frac{1}{\sqrt{\Phi}}
+            + \frac{3}{\sqrt{Re}}\frac{1}{\Phi^{3/4}}
+            + 0.42\cdot 10^{0.4(-\log_{10}\Phi)^{0.2}}\frac{1}{\Phi_\perp}
+
+    Parameters
+    ----------
+    re : float or array
+        Particle Reynolds number of the volume-equivalent sphere, U d_eq / nu [-].
+    phi, phi_par, phi_perp : float or array
+        Sphericity, lengthwise and crosswise sphericity [-].
+
+    Returns
+    -------
+    cd : float or array
+        Drag coefficient referred to the equivalent sphere's projected area [-].
+
+    Notes
+    -----
+    For a sphere (all sphericities 1) it reduces to 24/Re + 3/sqrt(Re) + 0.42,
+    within a few per cent of the standard drag curve for Re < 1e5.
+
+    References
+    ----------
+    Holzer, A., & Sommerfeld, M. (2008). New simple correlation formula for the
+    drag coefficient of non-spherical particles. Powder Technology, 184(3), 361-365.
+
+    Examples
+    --------
+    >>> round(float(holzer_sommerfeld_cd(1.0, 1.0, 1.0, 1.0)), 12)  # 24 + 3 + 0.42
+    27.42
+    >>> round(float(holzer_sommerfeld_cd(1000.0, 1, 1, 1)), 4)
+    0.5389
+    """
+    re = np.asarray(re, dtype=float)
+    return (
+        8.0 / (re * np.sqrt(phi_par))
+        + 16.0 / (re * np.sqrt(phi))
+        + 3.0 / (np.sqrt(re) * phi**0.75)
+        + 0.42 * 10.0 ** (0.4 * (-np.log10(phi)) ** 0.2) / phi_perp
+    )
+
+
+class DragModel:
+    r"""Drag and lift coefficients of one spheroid shape at any inclination.
+
+    Built once per shape (the sphericities are fixed), then evaluated as often as
+    needed; the DEM flow engine calls :meth:`coefficients` every time step, so
+    the shape-only terms are precomputed here.
+
+    The blend of the paper's Eq. (10) and the lift of Eq. (12), after Mando and
+    Rosendahl (2010):
+
+    .. math::
+        C_D(\alpha) = C_D^0 + (C_D^{90} - C_D^0)\sin^n\alpha, \qquad
+        C_L(\alpha) = C_D(\alpha)\sin^2\alpha\cos\alpha
+
+    Parameters
+    ----------
+    f : float
+        Aspect ratio b / a.
+    options : ModelOptions, optional
+        Uses ``blend_exponent`` and ``sphericity_axes``.
+
+    References
+    ----------
+    Mando, M., & Rosendahl, L. (2010). On the motion of non-spherical particles
+    at high Reynolds number. Powder Technology, 202(1-3), 1-13.
+
+    Examples
+    --------
+    >>> m = DragModel(1.0)
+    >>> cd, cl = m.coefficients(1.0, 0.4)
+    >>> round(float(cd), 10), round(float(cl), 10)  # a sphere: no inclination effect
+    (27.42, 0.0)
+    >>> cd0, _ = DragModel(0.5).coefficients(100.0, 0.0)
+    >>> cd90, _ = DragModel(0.5).coefficients(100.0, np.pi / 2)
+    >>> bool(cd90 > cd0)  # broadside flow drags more
+    True
+    """
+
+    def __init__(self, f, options: ModelOptions | None = None):
+        options = options or ModelOptions()
+        self.f = float(f)
+        self.n = float(options.blend_exponent)
+        self.is_sphere = self.f == 1.0
+        axes = options.sphericity_axes
+        coeffs = []
+        for direction in ("parallel", "normal"):
+            phi, phi_par, phi_perp = (float(x) for x in sphericities(self.f, direction, axes))
+            # C_D = c_re / Re + c_sqrt / sqrt(Re) + c_const
+            coeffs.append(
+                (
+                    8.0 / np.sqrt(phi_par) + 16.0 / np.sqrt(phi),
+                    3.0 / phi**0.75,
+                    0.42 * 10.0 ** (0.4 * (-np.log10(phi)) ** 0.2) / phi_perp,
+                )
+            )
+        self._c0 = coeffs[0]
+        self._c90 = coeffs[1]
+
+    def cd_parallel(self, re):
+        """C_D with the flow along the major axis (alpha = 0) [-]."""
+        c = self._c0
+        return c[0] / re + c[1] / np.sqrt(re) + c[2]
+
+    def cd_normal(self, re):
+        """C_D with the flow normal to the major axis (alpha = 90 deg) [-]."""
+        c = self._c90
+        return c[0] / re + c[1] / np.sqrt(re) + c[2]
+
+    def coefficients(self, re, alpha_rad):
+        """Drag and lift coefficients at Reynolds number ``re`` and inclination ``alpha_rad``.
+
+        Parameters
+        ----------
+        re : float or array
+            Particle Reynolds number U d_eq / nu [-], > 0.
+        alpha_rad : float or array
+            Inclination of the major axis to the flow [rad]; lift is counted
+            upwards for alpha in (0, pi/2).
+
+        Returns
+        -------
+        cd, cl : float or array
+        """
+        re = np.asarray(re, dtype=float)
+        sin_a = np.sin(alpha_rad)
+        s_abs = np.abs(sin_a)
+        cd0 = self.cd_parallel(re)
+        cd = cd0 + (self.cd_normal(re) - cd0) * s_abs**self.n
+        cl = cd * sin_a**2 * np.cos(alpha_rad)
+        return cd, cl
+
+
+def flow_force(coefficient, rho_f, d_eq, u_mean):
+    r"""Force of a coefficient on the equivalent sphere's projected area, Eq. (9) [N].
+
+    :math:`F = \tfrac12 C \, S_{ep} \rho_f U^2`, :math:`S_{ep} = \pi d_{eq}^2/4`.
+
+    >>> round(float(flow_force(0.5, 1.0, 2.0, 2.0)), 6)  # 0.5 * 0.5 * pi * 1 * 4
+    3.141593
+    """
+    return 0.5 * coefficient * (np.pi * d_eq**2 / 4.0) * rho_f * u_mean**2
