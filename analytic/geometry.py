@@ -164,7 +164,7 @@ class RestingGeometry:
         upstream of B, back over B); friction holds it in the given
         orientation otherwise (the paper's assumption of a stable orientation).
         """
-        return self.contact_b[0] < self.centre[0] < self.contact_d[0]
+        return bool(self.contact_b[0] < self.centre[0] < self.contact_d[0])
 
     def as_dict(self) -> dict:
         """Plain-number summary for JSON output."""
@@ -182,7 +182,7 @@ class RestingGeometry:
             "theta_n_d_deg": math.degrees(self.theta_n_d),
             "theta_n_b_deg": math.degrees(self.theta_n_b),
             "p_y": self.p_y,
-            "rests": self.rests,
+            "rests": bool(self.rests),
             "residual": self.residual,
         }
 
