@@ -157,6 +157,8 @@ class DragModel:
         s_abs = np.abs(sin_a)
         cd0 = self.cd_parallel(re)
         cd = cd0 + (self.cd_normal(re) - cd0) * s_abs**self.n
+        if self.is_sphere:  # no inclination, no lift: a sphere is a sphere
+            return cd0, 0.0 * cd0
         cl = cd * sin_a**2 * np.cos(alpha_rad)
         return cd, cl
 

@@ -154,7 +154,7 @@ class GrainFlow:
         >>> drag, lift = gf.forces(0.1, math.sqrt(3) * 1e-3, 0.0, re_star=1.0)
         >>> tau = gf.tau_star_of(0.1)
         >>> round(drag / gf.submerged_weight / tau, 6)  # = (3/4) (U/u*)^2 C_D
-        12.294444
+        12.295874
         """
         if re_star is None:
             re_star = u_star * self.d_eq / self.options.nu

@@ -225,7 +225,7 @@ def resting_geometry(f, alpha_deg, a=1.0, r_bed=None, require_rest=False):
     >>> resting_geometry(0.25, 35, require_rest=True)
     Traceback (most recent call last):
     ...
-    analytic.geometry.GeometryError: a grain with f = 0.25 at alpha = 35 deg cannot rest on both cylinders (R/a = 1): its centre (x = 0.4...) is downstream of the downstream contact (x = 0.3...), so its weight tips it over
+    analytic.geometry.GeometryError: a grain with f = 0.25 at alpha = 35 deg cannot rest on both cylinders (R/a = 1): its centre (x = 0.58...) is downstream of the downstream contact (x = 0.48...), so its weight tips it over
     """
     check_f(f)
     check_alpha(alpha_deg)

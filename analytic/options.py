@@ -64,7 +64,7 @@ def _check_range(name, value, low, high, low_open=False, high_open=False):
     if not (lo_ok and hi_ok):
         lb = "(" if low_open else "["
         rb = ")" if high_open else "]"
-        raise OptionError(f"{name} = {value!r} is outside the allowed range {lb}{low}, {high}{rb}")
+        raise OptionError(f"{name} = {value!r} is outside the allowed range {lb}{low:g}, {high:g}{rb}")
     return v
 
 

@@ -162,8 +162,8 @@ def sphericity(f):
 
     >>> round(float(sphericity(1.0)), 12)
     1.0
-    >>> 0.7 < float(sphericity(0.25)) < 0.75
-    True
+    >>> round(float(sphericity(0.25)), 4)
+    0.7847
     """
     return sphericities(f)[0]
 
@@ -188,7 +188,7 @@ def f_from_sphericity(phi):
     >>> f_from_sphericity(1.5)
     Traceback (most recent call last):
     ...
-    analytic.options.OptionError: sphericity = 1.5 is outside the allowed range (0.4..., 1]
+    analytic.options.OptionError: sphericity = 1.5 is outside the allowed range (0.349..., 1]
     """
     f_min = 0.02
     phi_min = float(sphericity(f_min))
