@@ -1,0 +1,70 @@
+"""Benchmark of the analytic model (prints figures; not a test).
+
+Run:  .venv/bin/python benchmarks/bench_analytic.py   (or /usr/bin/python3, or `make bench`)
+
+Prints the wall time of
+  1. one curve: the three modes over 1000 Re* values in one regime (aim < 0.05 s),
+  2. the full set of the paper's Shields diagrams: f = 1, 0.75, 0.5, 0.25 by
+     alpha = 0, 15, 25, 35 deg, both regimes, 1000 Re* each (aim < 2 s),
+  3. one call of GrainFlow.forces, the DEM's per-step path, per regime.
+Each figure is the median of several repeats.
+"""
+
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from analytic.flow import GrainFlow  # noqa: E402
+from analytic.geometry import resting_geometry  # noqa: E402
+from analytic.thresholds import shields_thresholds  # noqa: E402
+
+
+def timed(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main():
+    re_star = np.geomspace(0.1, 1500, 1000)
+    one = timed(lambda: shields_thresholds(0.5, 25.0, re_star, "turbulent"), 20)
+    print(f"one curve, 1000 Re*, turbulent, f=0.5 alpha=25: {one * 1e3:.2f} ms (aim < 50 ms)")
+    one_l = timed(lambda: shields_thresholds(0.5, 25.0, re_star, "laminar"), 20)
+    print(f"one curve, 1000 Re*, laminar,   f=0.5 alpha=25: {one_l * 1e3:.2f} ms (aim < 50 ms)")
+
+    def full():
+        for f in (1.0, 0.75, 0.5, 0.25):
+            for alpha in (0.0, 15.0, 25.0, 35.0):
+                for regime in ("laminar", "turbulent"):
+                    try:
+                        shields_thresholds(f, alpha, re_star, regime)
+                    except ValueError:
+                        pass  # grains that cannot rest are reported, not computed
+
+    print(f"full set, 4 shapes x 4 inclinations x 2 regimes x 1000 Re*: {timed(full, 5):.3f} s (aim < 2 s)")
+
+    a = 1e-3
+    g = resting_geometry(0.5, 25.0, a=a, r_bed=a)
+    for regime, rs in (("laminar", 1.0), ("turbulent", 1000.0)):
+        gf = GrainFlow(a, 0.5, regime)
+        n = 20000
+
+        def calls():
+            for _ in range(n):
+                gf.forces(0.3, g.centre[1], g.alpha, re_star=rs)
+
+        print(f"GrainFlow.forces ({regime}): {timed(calls, 3) / n * 1e6:.1f} us per call")
+    import numpy, scipy
+    print(f"python {sys.version.split()[0]}, numpy {numpy.__version__}, scipy {scipy.__version__}")
+
+
+if __name__ == "__main__":
+    main()
