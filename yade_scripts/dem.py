@@ -1,0 +1,642 @@
+"""One DEM threshold case: scene, one-way flow loading, loading protocols, mode.
+
+Runs under Debian's ``/usr/bin/python3`` in YADE library mode (no launcher, no
+network port): ``OMP_NUM_THREADS=1`` is set before yade is imported. Physics
+(drag, lift, velocity profile, resting geometry, analytic thresholds) comes
+from the ``analytic`` package and is not repeated here.
+
+Frame (as in ``analytic.geometry``): flow +x, y up, motion in the (x, y) plane.
+Bed cylinders of radius R centred at (-R, 0) (upstream, contact B), (R, 0)
+(downstream, contact D) and (3R, 0) (the next one downstream).
+
+Per-step path
+-------------
+Drag and lift are recomputed every step from the grain's current centre height
+and inclination by one call of :meth:`analytic.flow.GrainFlow.forces` and
+applied as a permanent force on the grain (plus buoyancy), then ``O.step()``.
+This is a Python engine written as a loop around ``O.step()`` rather than a
+``PyRunner(iterPeriod=1)``: both run the same Python every step between
+ForceResetter and NewtonIntegrator semantics (a permanent force set before the
+step is what Newton integrates in that step), but the loop avoids the PyRunner
+dispatch (measured in ``benchmarks/bench_dem.py``: YADE-NOTES gives ~20 us per
+PyRunner call). The loop also lets the checks of passage, rest and stability
+stop a hold at the step they are decided.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+_YADE_PY = "/usr/lib/x86_64-linux-gnu/yade-double/py"
+if _YADE_PY not in sys.path:
+    sys.path.insert(0, _YADE_PY)
+_ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+if _ROOT not in sys.path:
+    sys.path.insert(0, _ROOT)
+
+import numpy as np  # noqa: E402
+
+from analytic.flow import GrainFlow, regime_for  # noqa: E402
+from analytic.geometry import GeometryError, resting_geometry  # noqa: E402
+from analytic.options import ModelOptions  # noqa: E402
+from analytic.shape import inertia_minor, volume  # noqa: E402
+from analytic.thresholds import shields_thresholds  # noqa: E402
+
+from yade_scripts.settings import DemSettings, SettingsError  # noqa: E402
+
+__all__ = ["ThresholdCase", "clump_members", "critical_time_step", "classify_mode", "MODE_RULE"]
+
+#: The mode rule, written once (also copied into every JSON result).
+MODE_RULE = (
+    "Contacts are sampled every check_every steps over the grain's history of motion: the "
+    "trapped moves that led to the state the threshold load started from, plus the passing "
+    "hold up to the moment the centre passes the crest of the downstream cylinder (x_C > R). "
+    "Each sample is labelled from the contacts with the upstream (B) and downstream (D) "
+    "cylinders: S = both touching and both at the Coulomb limit; R = B lost, D touching and "
+    "sticking; SC = B lost, D touching and sliding; other samples (both touching with at most "
+    "one sliding, flight, B only) carry no label. Labels are weighted by the path the grain "
+    "travels between samples (centre displacement + a |rotation|). The mode is the label with "
+    ">= 80 % of the labelled path; otherwise M (a mix)."
+)
+MODE_DOMINANCE = 0.8
+#: A held grain is at rest when it also moved less than this fraction of a over a rest window
+#: (a grain creeping away at 1e-4 of its threshold excess moves ~6e-5 a in 2 t_g).
+REST_SHIFT = 1e-5
+
+
+def clump_members(a, f, n):
+    """Centres (on the major axis) and radii of n spheres whose envelope is the spheroid.
+
+    A sphere centred at s on the major axis and tangent to the ellipse from inside
+    has radius r(s) = b sqrt(1 - s^2 / (a^2 - b^2)) for |s| <= a - b^2/a; the tips
+    are the spheres of the ellipse's end curvature (r = b^2 / a). The continuous
+    family of these spheres has exactly the spheroid as envelope.
+
+    >>> s, r = clump_members(1.0, 0.5, 3)
+    >>> [round(x, 6) for x in s], [round(x, 6) for x in r]
+    ([-0.75, 0.0, 0.75], [0.25, 0.5, 0.25])
+    """
+    b = a * f
+    half = a - b * b / a
+    s = np.linspace(-half, half, n)
+    r = b * np.sqrt(np.clip(1.0 - s**2 / (a * a - b * b), 0.0, None))
+    return [float(x) for x in s], [float(x) for x in r]
+
+
+def critical_time_step(mass, inertia_z, k_n, r_max):
+    """Stability bound of the explicit step [s]: sqrt(min(m, I_z / r_max^2) / k_n).
+
+    Translation (sqrt(m/k_n)) and rotation about z of a contact at arm r_max
+    (sqrt(I_z / (k_n r_max^2))); YADE-NOTES: thresholds agree to 4-5 digits up to
+    sqrt(m/k_n) and are wrong at 1.5 sqrt(m/k_n).
+
+    >>> round(critical_time_step(4.0, 1.0, 1.0, 1.0), 12)
+    1.0
+    """
+    return math.sqrt(min(mass, inertia_z / r_max**2) / k_n)
+
+
+def classify_mode(path_by_label):
+    """Mode from the labelled path, see :data:`MODE_RULE`.
+
+    >>> classify_mode({"R": 0.9, "SC": 0.1, "S": 0.0})
+    'R'
+    >>> classify_mode({"R": 0.5, "SC": 0.5, "S": 0.0})
+    'M'
+    >>> classify_mode({})
+    'M'
+    """
+    total = sum(path_by_label.get(k, 0.0) for k in ("R", "S", "SC"))
+    if total <= 0.0:
+        return "M"
+    best = max(("R", "S", "SC"), key=lambda k: path_by_label.get(k, 0.0))
+    return best if path_by_label.get(best, 0.0) >= MODE_DOMINANCE * total else "M"
+
+
+class Unstable(RuntimeError):
+    """The integration went wrong (NaN, grain thrown off, too deep an overlap)."""
+
+
+class ThresholdCase:
+    """Build the scene of one (f, alpha, Re*) case and find its threshold.
+
+    Parameters
+    ----------
+    f, alpha_deg, re_star : float
+        Aspect ratio, inclination [deg] and fixed friction Reynolds number.
+    model : ModelOptions
+    dem : DemSettings
+    regime : str, optional
+        Default :func:`analytic.flow.regime_for` of ``re_star``.
+    log : callable, optional
+        Receives progress lines.
+    """
+
+    def __init__(self, f, alpha_deg, re_star, model: ModelOptions, dem: DemSettings, regime=None, log=None):
+        self.f = float(f)
+        self.alpha_deg = 0.0 if self.f == 1.0 else float(alpha_deg)
+        self.re_star = float(re_star)
+        self.model = model
+        self.dem = dem
+        self.regime = regime or regime_for(self.re_star)
+        self.log = log or (lambda s: print(s, file=sys.stderr, flush=True))
+        a = dem.a
+        self.a = a
+        self.r_bed = model.r_bed_over_a * a
+        self.sphere = self.f == 1.0
+        self.geom = resting_geometry(self.f, self.alpha_deg, a=a, r_bed=self.r_bed)
+        try:
+            thr = shields_thresholds(self.f, self.alpha_deg, self.re_star, self.regime, model)
+            self.analytic = {k: _num_or_none(v[0]) for k, v in thr.tau_star.items()}
+            self.analytic_min = float(thr.tau_star_c[0])
+            self.analytic_mode = str(thr.mode[0])
+            self.rests = True
+        except GeometryError as exc:  # e.g. f = 0.25 at 35 deg: gravity alone tips it
+            self.analytic = {"rolling": None, "sliding": None, "sc": None}
+            self.analytic_min = None
+            self.analytic_mode = None
+            self.rests = False
+            self.rest_note = str(exc)
+        self.flow = GrainFlow(a, self.f, self.regime, model)
+        self.mass = float(model.rho_s * volume(a, self.f))
+        self.inertia_z = float(inertia_minor(self.mass, a, self.f))
+        self.inertia_major = 0.4 * self.mass * (a * self.f) ** 2
+        self.weight = self.flow.submerged_weight
+        self.buoyancy = float(model.rho_f * model.g * volume(a, self.f))
+        self.k_n = dem.kn_factor * self.weight / a
+        self.dt_crit = critical_time_step(self.mass, self.inertia_z, self.k_n, a)
+        if dem.dt is not None and dem.dt > self.dt_crit:
+            raise SettingsError(
+                f"dt = {dem.dt:g} s is above the stability limit dt_crit = {self.dt_crit:.4g} s "
+                f"(sqrt(min(m, I_z/a^2)/k_n) for kn_factor = {dem.kn_factor:g}, a = {a:g} m); "
+                f"use dt <= {self.dt_crit:.4g} s or set dt_safety instead"
+            )
+        self.dt = dem.dt if dem.dt is not None else dem.dt_safety * self.dt_crit
+        self.t_g = math.sqrt(a / model.g)
+        self.friction_deg = model.psi_deg if dem.friction_deg is None else dem.friction_deg
+        self.mu = math.tan(math.radians(self.friction_deg))
+        self.steps = 0
+        self.max_overlap = 0.0
+        self.n_trapped = 0
+        self.n_timeouts = 0
+        self.trials = []
+        self._last_progress = time.time()
+        self._tau_now = 0.0
+        self._bracket = (None, None)
+
+    # ------------------------------------------------------------------ scene
+    def build(self):
+        """Bed, grain at its analytic resting position, engines. Returns self."""
+        import yade  # noqa: F401
+        from yade import O, Quaternion, Vector3, utils
+        from yade.wrapper import (
+            Bo1_Sphere_Aabb,
+            ForceResetter,
+            FrictMat,
+            Ig2_Sphere_Sphere_ScGeom,
+            InsertionSortCollider,
+            InteractionLoop,
+            Ip2_FrictMat_FrictMat_FrictPhys,
+            Law2_ScGeom_FrictPhys_CundallStrack,
+            NewtonIntegrator,
+        )
+
+        self.O, self.Vector3 = O, Vector3
+        O.reset()
+        dem, model, a, r_bed = self.dem, self.model, self.a, self.r_bed
+        psi = math.radians(self.friction_deg)
+        # YADE's FrictPhys: k_n = 2 E1 R1 E2 R2 / (E1 R1 + E2 R2), k_t = ks/kn ratio * k_n with
+        # "poisson" the ks/kn ratio. E R = k_n on both sides gives k_n on every contact,
+        # whatever the member radius.
+        def material(radius):
+            return O.materials.append(
+                FrictMat(young=self.k_n / radius, poisson=dem.ks_over_kn, frictionAngle=psi, density=model.rho_s)
+            )
+
+        bed_mat = material(r_bed)
+        # bed bodies: mask 3 with avoidSelfInteractionMask 2 (no bed-bed contacts); grain mask 1
+        self.bed_ids = []
+        centres = (-r_bed, r_bed, 3.0 * r_bed)
+        ig2, law2, bo1 = [Ig2_Sphere_Sphere_ScGeom()], [Law2_ScGeom_FrictPhys_CundallStrack()], [Bo1_Sphere_Aabb()]
+        if dem.bed == "spheres":
+            for x in centres:
+                self.bed_ids.append(
+                    O.bodies.append(utils.sphere((x, 0.0, 0.0), r_bed, fixed=True, material=bed_mat, mask=3))
+                )
+        else:
+            from yade import gridpfacet
+            from yade.wrapper import (
+                Bo1_GridConnection_Aabb,
+                Ig2_Sphere_GridConnection_ScGridCoGeom,
+                Law2_ScGridCoGeom_FrictPhys_CundallStrack,
+            )
+
+            half = 4.0 * (a + r_bed)  # long enough that the grain never sees the rounded ends
+            for x in centres:
+                nodes, cyls = [], []
+                gridpfacet.cylinder(
+                    (x, 0.0, -half), (x, 0.0, half), r_bed, nodesIds=nodes, cylIds=cyls,
+                    fixed=True, intMaterial=bed_mat, extMaterial=bed_mat, mask=3,
+                )
+                self.bed_ids.append(cyls[0])
+            ig2.append(Ig2_Sphere_GridConnection_ScGridCoGeom())
+            law2.append(Law2_ScGridCoGeom_FrictPhys_CundallStrack())
+            bo1.append(Bo1_GridConnection_Aabb())
+        xc, yc = self.geom.centre
+        alpha = self.geom.alpha
+        if self.sphere:
+            self.grain_id = O.bodies.append(utils.sphere((xc, yc, 0.0), a, material=material(a), mask=1))
+            self.member_radii = [a]
+            body = O.bodies[self.grain_id]
+            body.state.mass = self.mass
+            body.state.inertia = Vector3(*(3 * [0.4 * self.mass * a * a]))
+        else:
+            s, r = clump_members(a, self.f, dem.n_spheres)
+            self.member_radii = r
+            spheres = [utils.sphere((si, 0.0, 0.0), ri, material=material(ri), mask=1) for si, ri in zip(s, r)]
+            self.grain_id, member_ids = O.bodies.appendClumped(spheres, discretization=0)
+            body = O.bodies[self.grain_id]
+            # built along x: YADE's principal frame must be the identity with the major axis first
+            ang = body.state.ori.toAxisAngle()[1]
+            inert = body.state.inertia
+            if abs(ang) > 1e-9 or not (inert[0] < inert[1] and abs(inert[1] - inert[2]) <= 1e-9 * inert[1]):
+                raise RuntimeError(f"unexpected clump principal frame: ori angle {ang}, inertia {inert}")
+            body.state.mass = self.mass
+            body.state.inertia = Vector3(self.inertia_major, self.inertia_z, self.inertia_z)
+            ori = Quaternion(Vector3(0, 0, 1), alpha)
+            pos = Vector3(xc, yc, 0.0)
+            body.state.pos, body.state.ori = pos, ori
+            for mid, si in zip(member_ids, s):
+                m = O.bodies[mid]
+                m.state.pos = pos + ori * Vector3(si, 0.0, 0.0)
+                m.state.ori = ori
+        body.state.blockedDOFs = "zXY"  # planar: x, y translation and rotation about z
+        collider = InsertionSortCollider(bo1)
+        collider.avoidSelfInteractionMask = 2
+        O.engines = [
+            ForceResetter(),
+            collider,
+            InteractionLoop(ig2, [Ip2_FrictMat_FrictMat_FrictPhys()], law2),
+            NewtonIntegrator(gravity=(0.0, -model.g, 0.0), damping=dem.damping),
+        ]
+        O.dt = self.dt
+        self.min_radius = min(self.member_radii)
+        self._refresh()
+        return self
+
+    def _refresh(self):
+        """Re-fetch body handles (a loadTmp replaces every object)."""
+        self.state = self.O.bodies[self.grain_id].state
+
+    # ------------------------------------------------------------------ stepping
+    def _advance(self, n, u_star):
+        """n steps with the flow at u_star; one GrainFlow.forces call per step."""
+        O, V3 = self.O, self.Vector3
+        st, gid, buoy = self.state, self.grain_id, self.buoyancy
+        set_f = O.forces.setPermF
+        if u_star == 0.0:
+            set_f(gid, V3(0.0, buoy, 0.0))
+            O.run(n, True)
+            self.steps += n
+            self._check_state()
+            return
+        forces, re_star, step = self.flow.forces, self.re_star, O.step
+        x_lo, x_hi = -3.0 * self.r_bed, 5.0 * self.r_bed + 2 * self.a
+        y_lo, y_hi = 0.0, 2.0 * self.r_bed + 4.0 * self.a
+        atan2 = math.atan2
+        if self.sphere:
+            for _ in range(n):
+                p = st.pos
+                y = p[1]
+                if not (y_lo < y < y_hi and x_lo < p[0] < x_hi):
+                    self.steps += _ + 1
+                    raise Unstable(f"grain thrown off or NaN position {tuple(p)} at step {O.iter}")
+                drag, lift = forces(u_star, y, 0.0, re_star)
+                set_f(gid, V3(drag, lift + buoy, 0.0))
+                step()
+        else:
+            for _ in range(n):
+                p = st.pos
+                y = p[1]
+                if not (y_lo < y < y_hi and x_lo < p[0] < x_hi):
+                    self.steps += _ + 1
+                    raise Unstable(f"grain thrown off or NaN position {tuple(p)} at step {O.iter}")
+                q = st.ori  # rotation about z only: (0, 0, sin(t/2), cos(t/2))
+                drag, lift = forces(u_star, y, 2.0 * atan2(q[2], q[3]), re_star)
+                set_f(gid, V3(drag, lift + buoy, 0.0))
+                step()
+        self.steps += n
+        self._check_state()
+
+    def _check_state(self):
+        st = self.state
+        if not all(math.isfinite(v) for v in (*st.pos, *st.vel, *st.angVel)):
+            raise Unstable(f"NaN in the grain state at step {self.O.iter}")
+
+    def inclination(self):
+        """Current inclination of the major axis [rad] (0 for a sphere)."""
+        if self.sphere:
+            return 0.0
+        q = self.state.ori
+        return 2.0 * math.atan2(q[2], q[3])
+
+    def probe(self):
+        """Position, speed, contacts with the three bed bodies, max overlap."""
+        st = self.state
+        p, v, w = st.pos, st.vel, st.angVel
+        contacts = []
+        overlap = 0.0
+        for bid in self.bed_ids:
+            touch = slide = False
+            for i in self.O.interactions.withBody(bid):
+                if not i.isReal:
+                    continue
+                fn = i.phys.normalForce.norm()
+                if fn <= 0.0:
+                    continue
+                touch = True
+                overlap = max(overlap, i.geom.penetrationDepth)
+                if i.phys.shearForce.norm() >= (1.0 - 1e-6) * self.mu * fn:
+                    slide = True
+            contacts.append((touch, slide))
+        self.max_overlap = max(self.max_overlap, overlap)
+        if overlap > self.dem.max_overlap_ratio * self.min_radius:
+            raise Unstable(
+                f"overlap {overlap / self.min_radius:.3g} of the smallest member radius exceeds "
+                f"max_overlap_ratio = {self.dem.max_overlap_ratio:g} at step {self.O.iter}"
+            )
+        speed = max(math.hypot(v[0], v[1]), abs(w[2]) * self.a)
+        return (p[0], p[1], self.inclination()), speed, contacts
+
+    @staticmethod
+    def label(contacts):
+        (tb, sb), (td, sd), _ = contacts
+        if tb and td:
+            return "S" if (sb and sd) else None
+        if td:
+            return "SC" if sd else "R"
+        return None
+
+    # ------------------------------------------------------------------ holds
+    def hold(self, tau_star, max_time, stop_at_rest=True):
+        """Hold tau* from the current state until the grain passes, rests, or max_time [t_g].
+
+        Returns (outcome, info): outcome in 'passed', 'rest', 'timeout'; info has the start and
+        end position, whether the rest is a trapped move, and the labelled path.
+        """
+        self._tau_now = tau_star
+        u_star = self.flow.u_star_of(tau_star) if tau_star > 0 else 0.0
+        dem, a, r_bed = self.dem, self.a, self.r_bed
+        n = dem.check_every
+        v_rest = dem.rest_speed * math.sqrt(self.model.g * a)
+        window = dem.rest_window * self.t_g
+        t_max = max_time * self.t_g
+        t0 = self.O.time
+        start, _, _ = self.probe()
+        last = start
+        path = {"R": 0.0, "S": 0.0, "SC": 0.0, "other": 0.0}
+        rest_t, rest_pos = None, None
+        outcome = "timeout"
+        while self.O.time - t0 < t_max:
+            self._advance(n, u_star)
+            pos, speed, contacts = self.probe()
+            if last[0] <= r_bed:  # label the path up to the crest of the downstream cylinder
+                dl = math.hypot(pos[0] - last[0], pos[1] - last[1]) + a * abs(pos[2] - last[2])
+                path[self.label(contacts) or "other"] += dl
+            last = pos
+            if pos[0] > r_bed and (contacts[2][0] or pos[0] > 2.0 * r_bed):
+                outcome = "passed"
+                break
+            if stop_at_rest:
+                if speed < v_rest:
+                    if rest_t is None:
+                        rest_t, rest_pos = self.O.time, pos
+                    elif self.O.time - rest_t >= window:
+                        shift = math.hypot(pos[0] - rest_pos[0], pos[1] - rest_pos[1]) + a * abs(pos[2] - rest_pos[2])
+                        if shift < REST_SHIFT * a:
+                            outcome = "rest"
+                            break
+                        rest_t, rest_pos = self.O.time, pos
+                else:
+                    rest_t = None
+            self._progress(pos)
+        end = last
+        moved = math.hypot(end[0] - start[0], end[1] - start[1]) / a + abs(end[2] - start[2])
+        trapped = outcome == "rest" and moved > dem.trap_distance
+        return outcome, {
+            "tau_star": tau_star,
+            "outcome": outcome,
+            "trapped": trapped,
+            "moved": moved,
+            "sim_time_tg": (self.O.time - t0) / self.t_g,
+            "end": end,
+            "path": path,
+        }
+
+    def _progress(self, pos):
+        every = self.dem.progress_every
+        if every <= 0:
+            return
+        now = time.time()
+        if now - self._last_progress >= every:
+            self._last_progress = now
+            lo, hi = self._bracket
+            self.log(
+                f"[dem f={self.f:g} alpha={self.alpha_deg:g} Re*={self.re_star:g}] tau*={self._tau_now:.5g} "
+                f"bracket=({_fmt(lo)}, {_fmt(hi)}) x/a={pos[0] / self.a:.4f} y/a={pos[1] / self.a:.4f} "
+                f"incl={math.degrees(pos[2]):.2f} deg steps={self.steps}"
+            )
+
+    def settle(self):
+        """Gravity only, then zero the shear forces built while sinking in; repeated."""
+        n = max(1, int(self.dem.settle_time * self.t_g / self.dt))
+        for _ in range(self.dem.settle_cycles):
+            self._advance(n, 0.0)
+            for i in self.O.interactions:
+                if i.isReal:
+                    i.phys.shearForce = self.Vector3(0, 0, 0)
+        self._advance(n, 0.0)
+        pos, speed, contacts = self.probe()
+        self.settled = {"x_over_a": pos[0] / self.a, "y_over_a": pos[1] / self.a,
+                        "alpha_deg": math.degrees(pos[2]), "speed_over_sqrt_ga": speed / math.sqrt(self.model.g * self.a),
+                        "touch_b": contacts[0][0], "touch_d": contacts[1][0]}
+        return self.settled
+
+    # ------------------------------------------------------------------ protocols
+    def reference_tau(self):
+        """Analytic rolling threshold if it exists, else the analytic minimum (first guesses)."""
+        return self.analytic.get("rolling") or self.analytic_min
+
+    def tau_scale(self):
+        """Load scale for the start and the cap: analytic minimum, or a sphere's when undefined."""
+        if self.analytic_min is not None:
+            return self.analytic_min
+        ref = shields_thresholds(1.0, 0.0, self.re_star, self.regime, self.model)
+        return float(ref.tau_star_c[0])
+
+    def run_bisection(self):
+        dem = self.dem
+        O = self.O
+        scale = self.tau_scale()
+        cap = dem.tau_cap_factor * scale
+        tau_lo = dem.tau_start_factor * scale
+        outcome, info = self.hold(tau_lo, dem.trial_time)
+        self.trials.append(info)
+        if outcome != "rest":
+            return self._finish("failed", f"the grain did not rest at the start load tau* = {tau_lo:.4g} ({outcome})")
+        history = [info["path"]] if info["trapped"] else []
+        self.n_trapped += int(info["trapped"])
+        O.saveTmp("lo")
+        ref = self.reference_tau() or scale
+        guesses = sorted(t for t in (ref * (1 - dem.bracket_rel), ref * (1 + dem.bracket_rel)) if t > tau_lo)
+        growth = 2.0 * dem.bracket_rel
+        tau_hi, hi_info, hi_stale = None, None, False
+        while True:
+            self._bracket = (tau_lo, tau_hi)
+            if tau_hi is None:
+                if guesses:
+                    tau = guesses.pop(0)
+                else:
+                    tau = tau_lo * (1.0 + growth)
+                    growth *= 2.0
+                if tau > cap:
+                    tau = cap if tau_lo < cap else None
+                if tau is None:
+                    return self._finish("none", f"no passage below the cap tau* = {cap:.4g}", tau_lo=tau_lo)
+            elif hi_stale:
+                tau = tau_hi
+            else:
+                if tau_hi / tau_lo - 1.0 <= dem.rel_tol:
+                    break
+                tau = math.sqrt(tau_lo * tau_hi)
+                guesses = []
+            O.loadTmp("lo")
+            self._refresh()
+            outcome, info = self.hold(tau, dem.trial_time)
+            self.trials.append(info)
+            if outcome in ("passed", "timeout"):
+                self.n_timeouts += outcome == "timeout"
+                tau_hi, hi_info, hi_stale = tau, dict(info, history=list(history)), False
+            else:
+                if info["trapped"]:
+                    self.n_trapped += 1
+                    history.append(info["path"])
+                    hi_stale = tau_hi is not None
+                tau_lo = tau
+                O.saveTmp("lo")
+                if tau_hi is not None and tau_hi <= tau_lo:
+                    tau_hi, hi_stale = None, False
+        return self._finish("ok", "", tau_lo=tau_lo, tau_hi=tau_hi, passing=hi_info)
+
+    def run_staircase(self):
+        """The paper's protocol: tau* raised in relative steps, each held staircase_hold t_g."""
+        dem = self.dem
+        scale = self.tau_scale()
+        cap = dem.tau_cap_factor * scale
+        tau = dem.tau_start_factor * scale
+        history = []
+        prev = None
+        while tau <= cap:
+            self._bracket = (prev, None)
+            outcome, info = self.hold(tau, dem.staircase_hold, stop_at_rest=False)
+            self.trials.append({k: v for k, v in info.items() if k != "path"})
+            if outcome == "passed":
+                return self._finish("ok", "", tau_lo=prev, tau_hi=tau, passing=dict(info, history=history))
+            if info["moved"] > dem.trap_distance:
+                self.n_trapped += 1
+                history.append(info["path"])
+            prev = tau
+            tau *= 1.0 + dem.staircase_step
+        return self._finish("none", f"no passage below the cap tau* = {cap:.4g}", tau_lo=prev)
+
+    def _finish(self, status, reason, tau_lo=None, tau_hi=None, passing=None):
+        mode, shares = "none", {}
+        tau_c = None
+        if status == "ok":
+            tau_c = tau_hi if tau_lo is None else math.sqrt(tau_lo * tau_hi)
+            total = {"R": 0.0, "S": 0.0, "SC": 0.0, "other": 0.0}
+            for p in passing["history"] + [passing["path"]]:
+                for k in total:
+                    total[k] += p[k]
+            mode = classify_mode(total)
+            shares = total
+        return {
+            "status": status,
+            "reason": reason,
+            "tau_star_c": tau_c,
+            "tau_star_lo": tau_lo,
+            "tau_star_hi": tau_hi,
+            "mode": mode,
+            "labelled_path_over_a": {k: v / self.a for k, v in shares.items()},
+            "passing_end": None if passing is None else {
+                "x_over_a": passing["end"][0] / self.a, "y_over_a": passing["end"][1] / self.a,
+                "inclination_deg": math.degrees(passing["end"][2])},
+        }
+
+    def run(self):
+        """Build, settle and run the configured protocol; returns the result dict (never raises
+        for a numerical failure: status 'unstable' or 'failed' with the reason)."""
+        t0 = time.time()
+        res = {"status": "failed", "reason": "", "tau_star_c": None, "mode": "none"}
+        try:
+            self.build()
+            self.settle()
+            res = self.run_bisection() if self.dem.protocol == "bisection" else self.run_staircase()
+        except Unstable as exc:
+            res = {"status": "unstable", "reason": str(exc), "tau_star_c": None, "mode": "none"}
+        except Exception as exc:  # noqa: BLE001 - always write a result with the reason
+            import traceback
+
+            res = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}",
+                   "traceback": traceback.format_exc(), "tau_star_c": None, "mode": "none"}
+        res["wall_time_s"] = time.time() - t0
+        res.update(self.summary())
+        return res
+
+    def summary(self):
+        out = {
+            "f": self.f,
+            "alpha_deg": self.alpha_deg,
+            "re_star": self.re_star,
+            "regime": self.regime,
+            "steps": self.steps,
+            "dt": self.dt,
+            "dt_crit": self.dt_crit,
+            "n_spheres": 1 if self.sphere else self.dem.n_spheres,
+            "k_n": self.k_n,
+            "mass": self.mass,
+            "inertia_z": self.inertia_z,
+            "analytic": {"tau_star": self.analytic, "tau_star_c": self.analytic_min, "mode": self.analytic_mode,
+                         "rests": self.rests, "resting_geometry": self.geom.as_dict()},
+            "n_trapped": self.n_trapped,
+            "n_timeouts": self.n_timeouts,
+            "n_trials": len(self.trials),
+            "trials": [{k: v for k, v in t.items() if k in ("tau_star", "outcome", "trapped", "moved", "sim_time_tg")}
+                       for t in self.trials],
+            "max_overlap_over_min_radius": self.max_overlap / min(getattr(self, "member_radii", [self.a])),
+            "mode_rule": MODE_RULE,
+            "settings": self.dem.as_dict(),
+            "model": self.model.as_dict(),
+            "settled": getattr(self, "settled", None),
+        }
+        if hasattr(self, "state"):
+            try:
+                p = self.state.pos
+                out["final"] = {"x_over_a": p[0] / self.a, "y_over_a": p[1] / self.a,
+                                "inclination_deg": math.degrees(self.inclination()), "sim_time_s": self.O.time}
+            except Exception:  # noqa: BLE001
+                out["final"] = None
+        return out
+
+
+def _num_or_none(x):
+    x = float(x)
+    return None if math.isnan(x) else x
+
+
+def _fmt(x):
+    return "-" if x is None else f"{x:.5g}"
