@@ -52,15 +52,15 @@ __all__ = ["ThresholdCase", "clump_members", "critical_time_step", "classify_mod
 
 #: The mode rule, written once (also copied into every JSON result).
 MODE_RULE = (
-    "Contacts are sampled every check_every steps over the grain's history of motion: the "
-    "trapped moves that led to the state the threshold load started from, plus the passing "
-    "hold up to the moment the centre passes the crest of the downstream cylinder (x_C > R). "
-    "Each sample is labelled from the contacts with the upstream (B) and downstream (D) "
-    "cylinders: S = both touching and both at the Coulomb limit; R = B lost, D touching and "
-    "sticking; SC = B lost, D touching and sliding; other samples (both touching with at most "
-    "one sliding, flight, B only) carry no label. Labels are weighted by the path the grain "
-    "travels between samples (centre displacement + a |rotation|). The mode is the label with "
-    ">= 80 % of the labelled path; otherwise M (a mix)."
+    "Contacts are sampled every check_every steps over the onset of each move: the first "
+    "mode_window * a of path (centre displacement + a |rotation|) of every trapped move that led "
+    "to the state the threshold load started from, and of the passing hold. Later motion (over "
+    "the crest, where a rolling grain may start to slip) is not incipient motion. Each sample is "
+    "labelled from the most loaded member contact with the upstream (B) and with the downstream "
+    "(D) cylinder: S = both touching and both at the Coulomb limit; R = B lost, D touching and "
+    "sticking; SC = B lost, D touching and sliding; other samples (both touching with at most one "
+    "sliding, flight, B only) carry no label. Labels are weighted by the path travelled between "
+    "samples. The mode is the label with >= 80 % of the labelled path; otherwise M (a mix)."
 )
 MODE_DOMINANCE = 0.8
 #: A held grain is at rest when it also moved less than this fraction of a over a rest window
@@ -352,6 +352,7 @@ class ThresholdCase:
         overlap = 0.0
         for bid in self.bed_ids:
             touch = slide = False
+            fn_max = 0.0
             for i in self.O.interactions.withBody(bid):
                 if not i.isReal:
                     continue
@@ -360,8 +361,9 @@ class ThresholdCase:
                     continue
                 touch = True
                 overlap = max(overlap, i.geom.penetrationDepth)
-                if i.phys.shearForce.norm() >= (1.0 - 1e-6) * self.mu * fn:
-                    slide = True
+                if fn > fn_max:  # a cylinder's contact state is that of its most loaded member
+                    fn_max = fn
+                    slide = i.phys.shearForce.norm() >= (1.0 - 1e-6) * self.mu * fn
             contacts.append((touch, slide))
         self.max_overlap = max(self.max_overlap, overlap)
         if overlap > self.dem.max_overlap_ratio * self.min_radius:
@@ -400,13 +402,22 @@ class ThresholdCase:
         last = start
         path = {"R": 0.0, "S": 0.0, "SC": 0.0, "other": 0.0}
         rest_t, rest_pos = None, None
+        onset, travelled = dem.mode_window * a, 0.0
+        runs = []  # [label, x_start / a, x_end / a, path / a]: the contact history, run-length coded
         outcome = "timeout"
         while self.O.time - t0 < t_max:
             self._advance(n, u_star)
             pos, speed, contacts = self.probe()
-            if last[0] <= r_bed:  # label the path up to the crest of the downstream cylinder
+            if travelled < onset:  # label the onset of motion only, see MODE_RULE
                 dl = math.hypot(pos[0] - last[0], pos[1] - last[1]) + a * abs(pos[2] - last[2])
-                path[self.label(contacts) or "other"] += dl
+                lab = self.label(contacts) or "other"
+                path[lab] += dl
+                travelled += dl
+                if runs and runs[-1][0] == lab:
+                    runs[-1][2] = pos[0] / a
+                    runs[-1][3] += dl / a
+                else:
+                    runs.append([lab, last[0] / a, pos[0] / a, dl / a])
             last = pos
             if pos[0] > r_bed and (contacts[2][0] or pos[0] > 2.0 * r_bed):
                 outcome = "passed"
@@ -435,6 +446,7 @@ class ThresholdCase:
             "sim_time_tg": (self.O.time - t0) / self.t_g,
             "end": end,
             "path": path,
+            "runs": runs,
         }
 
     def _progress(self, pos):

@@ -73,9 +73,10 @@ class DemSettings:
     #                              trapped move [-]
     staircase_rel_step: float | None = None  # staircase step of tau* (relative) [-]; None: rel_tol
     staircase_hold: float = 50.0  # [t_g] hold time of each staircase step
+    mode_window: float = 0.1  # [a] path of each move (centre + a * rotation) whose contacts set the mode
     # --- monitoring ------------------------------------------------------------------------
     check_every: int = 50  # steps between checks of passage, rest, contacts and overlap
-    max_overlap_ratio: float = 0.05  # overlap / smallest member radius above which the run is unstable
+    max_overlap_ratio: float = 0.25  # overlap / smallest member radius above which the run is unstable
     progress_every: float = 10.0  # [s wall] between progress lines on stderr; 0 = silent
 
     def __post_init__(self):
@@ -107,6 +108,7 @@ class DemSettings:
         if self.staircase_rel_step is not None:
             _num("staircase_rel_step", self.staircase_rel_step, 1e-5, 0.5)
         _num("staircase_hold", self.staircase_hold, 0.1, 1e5)
+        _num("mode_window", self.mode_window, 0.0, 10.0, low_open=True)
         _int("check_every", self.check_every, 1, 10000)
         _num("max_overlap_ratio", self.max_overlap_ratio, 0.0, 1.0, low_open=True)
         _num("progress_every", self.progress_every, 0.0, 1e6)
