@@ -1,0 +1,34 @@
+# shields-ellipsoid: the parameter study, from a YAML config to tables and figures.
+#
+#   snakemake --profile profiles/default                      # the default study (make study)
+#   snakemake --profile profiles/default --configfile config/smoke.yaml   # one reduced case
+#   snakemake --profile profiles/slurm                        # the same on a Slurm cluster
+#   snakemake --report results/report.html                    # HTML report of the figures
+#
+# The config is validated against config/schema.yaml (and its model/dem sections by
+# the code that uses them) before any job starts.
+
+from snakemake.utils import min_version, validate
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+validate(config, "config/schema.yaml")
+
+
+include: "rules/common.smk"
+include: "rules/analytic.smk"
+include: "rules/dem.smk"
+include: "rules/merge.smk"
+include: "rules/figures.smk"
+
+
+rule all:
+    default_target: True
+    input:
+        f"{OUT}/tables/thresholds.csv",
+        table_outputs(),
+        figure_outputs(),

@@ -1,0 +1,65 @@
+# shields-ellipsoid: the default study (`make study` runs it).
+#
+# The paper's grids (Tables 1 and 2: f by alpha at Re* = 1 and 1000) and its
+# extended Shields diagrams (Figs. 13-16), analytic everywhere and DEM at the
+# listed Re*. Every key is optional except the study sections; the values
+# written here are the defaults. The file is validated against
+# config/schema.yaml before any job starts, and the `model` and `dem`
+# sections again by analytic.options.ModelOptions and
+# yade_scripts.settings.DemSettings (which document each field).
+#
+# Add a shape: append `- {f: 0.65}` or `- {sphericity: 0.9}` to a `shapes`
+# list below; it is shown with both f and sphericity in every output.
+
+model:                       # physics shared by the analytic model and the DEM
+  rho_f: 1.0                 # fluid density [kg/m^3], air (paper Sec. 4)
+  rho_s: 2500.0              # grain density [kg/m^3] (paper Sec. 4)
+  nu: 1.0e-5                 # kinematic viscosity [m^2/s]; the DEM holds Re* fixed instead
+  g: 9.81                    # gravity [m/s^2]
+  r_bed_over_a: 1.0          # bed cylinder radius R / a (R = a gives the paper's 0.047)
+  xi: 0.25                   # virtual level 2 R xi below the cylinder tops (paper Eq. 16)
+  y0_over_2r: 0.04           # roughness length y0 / 2R (paper Sec. 4: 2R/25)
+  kappa: 0.41                # von Karman constant
+  psi_deg: 15.0              # friction angle of the sliding balances and grain-bed contact [deg]
+  blend_exponent: 3.0        # n of C_D(alpha) = C_D0 + (C_D90 - C_D0) sin^n(alpha) (Eq. 10)
+  laminar_lift: false        # lift in the laminar regime (off: a high-Re correlation; Table 1)
+  sphericity_axes: per-direction   # or paper-literal (see analytic/options.py)
+  quadrature_nodes: 48       # Gauss nodes of the turbulent mean velocity (Eq. 18)
+
+dem:                         # DEM numerics (yade_scripts/settings.py documents each)
+  a: 1.0e-3                  # major semi-axis [m] (paper: a >= 5e-4 m); results are scale-free
+  n_spheres: 41              # clump members for f < 1 (odd)
+  bed: spheres               # fixed spheres on the cylinder axes, or "cylinders"
+  kn_factor: 1.0e+4          # normal stiffness k_n a / W [-]
+  ks_over_kn: 1.0            # tangential / normal stiffness (paper: K_N = K_T)
+  dt_safety: 0.5             # time step / critical step
+  protocol: bisection        # or "staircase" (the paper's steps of u*)
+  rel_tol: 1.0e-3            # bisection stops at tau_hi / tau_lo - 1 <= rel_tol
+  tau_cap_factor: 3.0        # give up (mode "none") above this many analytic minima
+
+tables:                      # Table 1 and Table 2 shaped grids
+  shapes:
+    - {f: 1.0}
+    - {f: 0.9}
+    - {f: 0.8}
+    - {f: 0.7}
+    - {f: 0.6}
+    - {f: 0.5}
+    - {f: 0.4}
+    - {f: 0.3}
+    - {f: 0.25}
+  alpha_deg: [0, 15, 25, 35]
+  re_star: [1, 1000]
+  dem: true                  # run the DEM on every cell
+
+diagrams:                    # extended Shields diagrams (paper Figs. 13-16)
+  shapes:
+    - {f: 1.0}
+    - {f: 0.75}
+    - {f: 0.5}
+    - {f: 0.25}
+  alpha_deg: [0, 15, 25, 35]
+  re_star_min: 0.1
+  re_star_max: 1500
+  points: 300                # analytic curve resolution
+  dem_re_star: [0.1, 1, 100, 1000, 1500]

@@ -1,0 +1,22 @@
+rule analytic_curves:
+    message:
+        "Analytic thresholds of every diagram shape and inclination over Re*, and the published curves"
+    input:
+        "scripts/analytic_curves.py",
+    output:
+        curves=f"{OUT}/analytic/curves.csv",
+        published=f"{OUT}/analytic/published_curves.csv",
+    log:
+        "logs/analytic_curves.log",
+    benchmark:
+        "benchmarks/snakemake/analytic_curves.tsv"
+    resources:
+        runtime=5,
+        mem_mb=500,
+    threads: 1
+    params:
+        python=PYTHON,
+        configs=CONFIG_ARGS,
+    shell:
+        "{params.python} scripts/analytic_curves.py {params.configs} --out {output.curves} "
+        "--published-out {output.published} > {log} 2>&1"

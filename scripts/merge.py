@@ -1,0 +1,156 @@
+"""Merge DEM case results with the analytic thresholds into the study's tables.
+
+    .venv/bin/python scripts/merge.py --config config/config.yaml \
+        --cases results/dem/cases/*.json --out results/tables/thresholds.csv --tables-dir results/tables
+
+``thresholds.csv``: one row per case and method (``analytic`` or ``dem``) with
+f, sphericity, alpha_deg, re_star, regime, method, mode, tau_star and, for the
+analytic rows, each mode's tau*; for the DEM rows wall_time_s, status and
+reason. A DEM case that failed, went unstable or found no motion below its cap
+is kept with its status; it is never dropped. ``table_re{Re*}.csv`` and
+``.md``: the Table 1/Table 2 shaped grids (f down, alpha across), DEM and
+analytic side by side, with the paper's Table 1 where Re* = 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import pandas as pd  # noqa: E402
+
+from studylib import Study, load_configs  # noqa: E402
+
+from analytic.geometry import GeometryError  # noqa: E402
+from analytic.paper_data import TABLE1  # noqa: E402
+from analytic.thresholds import shields_thresholds  # noqa: E402
+
+LETTER = {"rolling": "R", "sliding": "S", "sc": "SC"}
+MODES = ("rolling", "sliding", "sc")
+
+
+def analytic_row(study, f, phi, alpha, re_star, regime):
+    row = {"f": f, "sphericity": phi, "alpha_deg": alpha, "re_star": re_star, "regime": regime,
+           "method": "analytic"}
+    try:
+        r = shields_thresholds(f, alpha, re_star, regime, study.model)
+    except GeometryError as exc:
+        return {**row, "mode": "cannot-rest", "tau_star": math.nan, "status": "cannot-rest", "reason": str(exc)}
+    row.update({f"tau_{m}": float(r.tau_star[m][0]) for m in MODES})
+    return {**row, "mode": LETTER[str(r.mode[0])], "tau_star": float(r.tau_star_c[0]), "status": "ok", "reason": ""}
+
+
+def dem_row(rec):
+    tau = rec.get("tau_star_c")
+    return {
+        "f": rec["f"], "sphericity": rec["sphericity"], "alpha_deg": rec["alpha_deg"], "re_star": rec["re_star"],
+        "regime": rec["regime"], "method": "dem", "mode": rec.get("mode") or "none",
+        "tau_star": math.nan if tau is None else float(tau),
+        "wall_time_s": rec.get("total_wall_time_s", rec.get("wall_time_s")),
+        "status": rec.get("status", "failed"), "reason": rec.get("reason") or "",
+        "n_trapped": rec.get("n_trapped"), "n_attempts": len(rec.get("attempts") or [1]),
+        "case": rec.get("case", ""),
+    }
+
+
+def merge(study, case_files):
+    records = {}
+    for path in case_files:
+        with open(path) as fh:
+            rec = json.load(fh)
+        records[rec.get("case", Path(path).stem)] = rec
+    rows = []
+    for name, case in study.cases().items():
+        rows.append(analytic_row(study, case.f, case.sphericity, case.alpha_deg, case.re_star, case.regime))
+        if name in records:
+            rows.append(dem_row(records[name]))
+        else:
+            rows.append({"f": case.f, "sphericity": case.sphericity, "alpha_deg": case.alpha_deg,
+                         "re_star": case.re_star, "regime": case.regime, "method": "dem", "mode": "",
+                         "tau_star": math.nan, "status": "missing", "reason": "no result file", "case": name})
+    if not study.table_dem:  # analytic-only tables still need their cells
+        for s in study.table_shapes:
+            for a in study.table_alpha:
+                for r in study.table_re:
+                    c = study._case(s, a, r)
+                    rows.append(analytic_row(study, c.f, c.sphericity, c.alpha_deg, c.re_star, c.regime))
+    df = pd.DataFrame(rows).drop_duplicates(subset=["f", "alpha_deg", "re_star", "method"])
+    cols = ["f", "sphericity", "alpha_deg", "re_star", "regime", "method", "mode", "tau_star",
+            "tau_rolling", "tau_sliding", "tau_sc", "wall_time_s", "status", "reason", "n_trapped",
+            "n_attempts", "case"]
+    df = df.reindex(columns=cols).sort_values(["re_star", "f", "alpha_deg", "method"], ascending=[True, False, True, True])
+    return df
+
+
+def _cell(df, f, alpha, re_star, method):
+    sel = df[(df.f == f) & (df.alpha_deg == (0.0 if f == 1.0 else alpha)) & (df.re_star == re_star) & (df.method == method)]
+    if sel.empty:
+        return ""
+    r = sel.iloc[0]
+    if method == "dem" and r.status not in ("ok",):
+        return f"{r.status}" if r.status != "none" else "none"
+    if pd.isna(r.tau_star):
+        return str(r["mode"])
+    return f"{r['mode']} {r.tau_star:.3f}"
+
+
+def shaped_tables(df, study, out_dir: Path):
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for re_star in study.table_re:
+        rows = []
+        for s in study.table_shapes:
+            row = {"f": s.f, "sphericity": round(s.sphericity, 4)}
+            for a in study.table_alpha:
+                row[f"dem_alpha{a:g}"] = _cell(df, s.f, a, re_star, "dem")
+                row[f"analytic_alpha{a:g}"] = _cell(df, s.f, a, re_star, "analytic")
+                if re_star == 1.0 and (s.f, a) in TABLE1:
+                    m, v = TABLE1[(s.f, a)]
+                    row[f"paper_alpha{a:g}"] = f"{m} {v:.3f}"
+            rows.append(row)
+        t = pd.DataFrame(rows)
+        stem = out_dir / f"table_re{re_star:g}"
+        t.to_csv(f"{stem}.csv", index=False)
+        with open(f"{stem}.md", "w") as fh:
+            fh.write(f"# Critical Shields stress at Re* = {re_star:g}\n\n")
+            fh.write("Cells: mode and tau*_c. DEM modes R rolling, S sliding on two contacts, SC sliding on one, "
+                     "M mixed; analytic modes are the lowest of the three balances. `none`: no motion below the "
+                     "cap; `failed`/`unstable`: see results/tables/thresholds.csv.\n\n")
+            fh.write(_markdown(t) + "\n")
+        written.append(stem)
+    return written
+
+
+def _markdown(df):
+    head = "| " + " | ".join(df.columns) + " |"
+    sep = "|" + "|".join("---" for _ in df.columns) + "|"
+    body = ["| " + " | ".join(str(v) for v in row) + " |" for row in df.itertuples(index=False)]
+    return "\n".join([head, sep, *body])
+
+
+def main(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--config", action="append", required=True)
+    p.add_argument("--cases", nargs="*", default=[])
+    p.add_argument("--out", required=True)
+    p.add_argument("--tables-dir", required=True)
+    args = p.parse_args(argv)
+    study = Study(load_configs(args.config))
+    df = merge(study, args.cases)
+    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
+    df.to_csv(args.out, index=False, float_format="%.6g")
+    shaped_tables(df, study, Path(args.tables_dir))
+    bad = df[(df.method == "dem") & (df.status != "ok")]
+    print(f"wrote {args.out}: {len(df)} rows; DEM cases not ok: {len(bad)}", file=sys.stderr)
+    for r in bad.itertuples():
+        print(f"  {r.case}: {r.status} {r.reason}", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
