@@ -235,7 +235,12 @@ class ThresholdCase:
                 Law2_ScGridCoGeom_FrictPhys_CundallStrack,
             )
 
+            from yade.wrapper import Ig2_GridNode_GridNode_GridNodeGeom6D
+
             half = 4.0 * (a + r_bed)  # long enough that the grain never sees the rounded ends
+            ig2.append(Ig2_GridNode_GridNode_GridNodeGeom6D())  # the node-node link of each cylinder
+            # gridConnection() creates that link at once: the dispatchers must exist already
+            O.engines = [InteractionLoop(list(ig2), [Ip2_FrictMat_FrictMat_FrictPhys()], list(law2))]
             for x in centres:
                 nodes, cyls = [], []
                 gridpfacet.cylinder(
@@ -277,7 +282,7 @@ class ThresholdCase:
         body.state.blockedDOFs = "zXY"  # planar: x, y translation and rotation about z
         collider = InsertionSortCollider(bo1)
         collider.avoidSelfInteractionMask = 2
-        O.engines = [
+        O.engines = O.engines[:0] + [
             ForceResetter(),
             collider,
             InteractionLoop(ig2, [Ip2_FrictMat_FrictMat_FrictPhys()], law2),
@@ -483,18 +488,26 @@ class ThresholdCase:
         """Analytic rolling threshold if it exists, else the analytic minimum (first guesses)."""
         return self.analytic.get("rolling") or self.analytic_min
 
-    def tau_scale(self):
-        """Load scale for the start and the cap: analytic minimum, or a sphere's when undefined."""
-        if self.analytic_min is not None:
-            return self.analytic_min
+    def sphere_tau(self):
+        """Analytic threshold of the sphere of the same Re* and regime [-]."""
         ref = shields_thresholds(1.0, 0.0, self.re_star, self.regime, self.model)
         return float(ref.tau_star_c[0])
+
+    def tau_scale(self):
+        """Load scale of the start: analytic minimum, or the sphere's when the grain cannot rest."""
+        return self.analytic_min if self.analytic_min is not None else self.sphere_tau()
+
+    def tau_cap(self):
+        """Largest load tried: tau_cap_factor times the larger of the analytic minimum and the
+        sphere's threshold (a grain balanced near its tipping point has a tiny analytic minimum,
+        e.g. f = 0.25 at 25 deg, yet a trapped flat grain needs more than a sphere)."""
+        return self.dem.tau_cap_factor * max(self.tau_scale(), self.sphere_tau())
 
     def run_bisection(self):
         dem = self.dem
         O = self.O
         scale = self.tau_scale()
-        cap = dem.tau_cap_factor * scale
+        cap = self.tau_cap()
         tau_lo = dem.tau_start_factor * scale
         outcome, info = self.hold(tau_lo, dem.trial_time)
         self.trials.append(info)
@@ -548,7 +561,7 @@ class ThresholdCase:
         """The paper's protocol: tau* raised in relative steps, each held staircase_hold t_g."""
         dem = self.dem
         scale = self.tau_scale()
-        cap = dem.tau_cap_factor * scale
+        cap = self.tau_cap()
         tau = dem.tau_start_factor * scale
         history = []
         prev = None
