@@ -56,6 +56,7 @@ properties:
       check_every: {type: integer, minimum: 1, maximum: 10000}
       max_overlap_ratio: {type: number, exclusiveMinimum: 0, maximum: 1}
       progress_every: {type: number, minimum: 0}
+      mode_window: {type: number, exclusiveMinimum: 0, maximum: 10}
   tables:
     type: object
     additionalProperties: false

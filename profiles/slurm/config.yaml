@@ -9,7 +9,8 @@ executor: slurm
 jobs: 100                       # at most this many jobs queued or running at once
 default-resources:
   slurm_partition: "debug"      # PLACEHOLDER: your partition (sinfo -s lists them)
-  slurm_account: ""             # PLACEHOLDER: your account (sacctmgr show assoc user=$USER); "" = none
+  # slurm_account: "myaccount"  # PLACEHOLDER: your account (sacctmgr show assoc user=$USER);
+                                # without one the plugin warns and submits with the user's default
   runtime: 10                   # minutes, for the short rules (analytic curves, merge, figures:
                                 # each under 30 s measured on one core, see benchmarks/snakemake/)
   mem_mb: 1000

@@ -1,0 +1,164 @@
+"""The Snakemake study as users run it: smoke run, dry runs, bad configs, resuming."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+WORKFLOW_PARTS = ["Snakefile", "rules", "scripts", "config", "report", "profiles", "analytic", "yade_scripts"]
+YADE = Path("/usr/bin/yade").exists() or Path("/usr/lib/x86_64-linux-gnu/yade-double/py").exists()
+
+
+def workflow_copy(tmp_path):
+    """The workflow in a scratch folder, so tests never touch the repository's results."""
+    for part in WORKFLOW_PARTS:
+        src = ROOT / part
+        if src.is_dir():
+            shutil.copytree(src, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy(src, tmp_path / part)
+    return tmp_path
+
+
+def snakemake(cwd, *args, timeout=900):
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+def planned(out, rule):
+    """Number of jobs of ``rule`` in a dry run's job table."""
+    for line in out.splitlines():
+        parts = line.split()
+        if len(parts) == 2 and parts[0] == rule and parts[1].isdigit():
+            return int(parts[1])
+    return 0
+
+
+def write_config(wf, name, doc):
+    path = wf / "config" / name
+    path.write_text(yaml.safe_dump(doc))
+    return f"config/{name}"
+
+
+def test_dry_run_default_study(tmp_path):
+    wf = workflow_copy(tmp_path)
+    p = snakemake(wf, "-n", "--cores", "2")
+    assert p.returncode == 0, p.stderr + p.stdout
+    # 9 x 4 table cells at two Re* (spheres: one case per Re*) plus 4 x 4 diagram shapes at 5 Re*, merged
+    assert planned(p.stdout, "dem_case") == 113
+    assert planned(p.stdout, "figures") == 1 and planned(p.stdout, "merge") == 1
+
+
+def test_dry_run_slurm_profile_plans_the_jobs(tmp_path):
+    wf = workflow_copy(tmp_path)
+    p = snakemake(wf, "-n", "--profile", "profiles/slurm", "--configfile", "config/smoke.yaml")
+    assert p.returncode == 0, p.stderr + p.stdout
+    text = p.stdout + p.stderr
+    assert planned(p.stdout, "dem_case") == 1
+    assert "slurm_partition=debug" in text  # the profile's resources reach the jobs
+
+
+BAD_CONFIGS = [
+    ({"model": {"kapa": 0.4}}, "kapa"),
+    ({"model": {"psi_deg": 120}}, "psi_deg"),
+    ({"dem": {"n_spheres": 20}}, "n_spheres"),
+    ({"dem": {"protocol": "ramp"}}, "protocol"),
+    ({"tables": {"shapes": [{"f": 1.5}], "alpha_deg": [0], "re_star": [1]}}, "f"),
+    ({"tables": {"shapes": [{"f": 0.5}], "alpha_deg": [95], "re_star": [1]}}, "alpha_deg"),
+    ({"diagrams": {"shapes": [{"sphericity": 0.2}], "alpha_deg": [0]}}, "sphericity"),
+    ({"diagrams": {"shapes": [{"f": 0.5}], "alpha_deg": [0], "re_star_min": 10, "re_star_max": 1}}, "re_star_max"),
+    ({"tables": {"shapes": [{"f": 0.5}], "alpha_deg": [0], "re_star": ["one"]}}, "re_star"),
+    ({"shape": [{"f": 0.5}]}, "shape"),
+]
+
+
+@pytest.mark.parametrize("overlay,key", BAD_CONFIGS, ids=[k for _, k in BAD_CONFIGS])
+def test_bad_config_rejected_naming_the_key(tmp_path, overlay, key):
+    wf = workflow_copy(tmp_path)
+    cfg = write_config(wf, "bad.yaml", overlay)
+    p = snakemake(wf, "-n", "--cores", "1", "--configfile", cfg)
+    assert p.returncode != 0
+    text = p.stdout + p.stderr
+    assert key in text, text[-2000:]
+    assert "dem_case" not in text.split("Building DAG")[-1] or "Error" in text  # nothing was planned
+
+
+def test_schema_lists_exactly_the_option_fields():
+    """config/schema.yaml stays in sync with ModelOptions and DemSettings."""
+    import dataclasses
+
+    from analytic.options import ModelOptions
+    from yade_scripts.settings import DemSettings
+
+    schema = yaml.safe_load((ROOT / "config" / "schema.yaml").read_text())
+    assert set(schema["properties"]["model"]["properties"]) == {f.name for f in dataclasses.fields(ModelOptions)}
+    assert set(schema["properties"]["dem"]["properties"]) == {f.name for f in dataclasses.fields(DemSettings)}
+
+
+def test_default_config_spells_out_the_defaults():
+    """The values written in config/config.yaml are the code's defaults (documented in place)."""
+    from analytic.options import ModelOptions
+    from yade_scripts.settings import DemSettings
+
+    cfg = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    model, dem = ModelOptions().as_dict(), DemSettings().as_dict()
+    for k, v in cfg["model"].items():
+        assert model[k] == pytest.approx(v) if isinstance(v, float) else model[k] == v, k
+    for k, v in cfg["dem"].items():
+        assert dem[k] == pytest.approx(v) if isinstance(v, float) else dem[k] == v, k
+
+
+@pytest.mark.yade
+@pytest.mark.skipif(not YADE, reason="YADE is not installed (make deps installs it)")
+def test_smoke_study_end_to_end_and_resume(tmp_path):
+    """config/smoke.yaml through snakemake; then an interrupted rerun redoes only the missing case."""
+    wf = workflow_copy(tmp_path)
+    overlay = yaml.safe_load((wf / "config" / "smoke.yaml").read_text())
+    overlay["tables"]["re_star"] = [1, 1000]  # two sphere cases
+    cfg = write_config(wf, "smoke2.yaml", overlay)
+    t0 = time.time()
+    p = snakemake(wf, "--cores", "2", "--configfile", cfg)
+    assert p.returncode == 0, p.stderr[-3000:]
+    out = wf / "results" / "smoke"
+    for rel in ("tables/thresholds.csv", "tables/table_re1.csv", "tables/table_re1000.md",
+                "figures/shields_alpha0.png", "figures/critical_vs_f_re1.png", "figures/mode_map.png",
+                "analytic/curves.csv"):
+        assert (out / rel).stat().st_size > 0, rel
+    df = pd.read_csv(out / "tables" / "thresholds.csv")
+    for re_star in (1.0, 1000.0):
+        dem = df[(df.method == "dem") & (df.re_star == re_star)].iloc[0]
+        ana = df[(df.method == "analytic") & (df.re_star == re_star)].iloc[0]
+        assert dem.status == "ok" and dem["mode"] == "R"
+        assert dem.tau_star == pytest.approx(ana.tau_star, rel=0.01)  # sphere: DEM within 1 % of rolling
+        assert dem.wall_time_s > 0
+    assert {"f", "sphericity", "alpha_deg", "re_star", "method", "mode", "tau_star", "wall_time_s",
+            "status"} <= set(df.columns)
+    first = time.time() - t0
+
+    cases = sorted((wf / "results" / "dem" / "cases").glob("*.json"))
+    assert len(cases) == 2
+    kept, lost = cases
+    kept_stat = kept.stat().st_mtime_ns
+    os.chmod(lost, 0o644)
+    lost.unlink()  # the study was interrupted before this case (and so the merge) finished
+    shutil.rmtree(out)
+    p = snakemake(wf, "-n", "--cores", "2", "--configfile", cfg)
+    assert planned(p.stdout, "dem_case") == 1, p.stdout
+    p = snakemake(wf, "--cores", "2", "--configfile", cfg)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert lost.exists()
+    assert kept.stat().st_mtime_ns == kept_stat  # the finished case was not redone
+    assert json.loads(kept.read_text())["status"] == "ok"
+    # a finished case is protected against overwriting
+    assert not os.access(kept, os.W_OK) or os.geteuid() == 0
+    assert kept.stat().st_mode & 0o222 == 0
+    print(f"smoke study: {first:.1f} s")
