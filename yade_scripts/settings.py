@@ -28,6 +28,10 @@ PROTOCOLS = ("bisection", "staircase")
 BEDS = ("spheres", "cylinders")
 
 
+#: Settings whose values are names, not numbers.
+_STRING_FIELDS = ("bed", "protocol")
+
+
 class SettingsError(ValueError):
     """A DEM setting outside its allowed range, or an unknown key (the message names it)."""
 
@@ -126,6 +130,13 @@ class DemSettings:
         unknown = sorted(set(mapping) - set(names))
         if unknown:
             raise SettingsError(f"unknown dem setting(s) {unknown}; allowed: {sorted(names)}")
+        for name in list(mapping):
+            # YAML 1.1 reads "1e-3" (no dot) as a string: accept it for a float setting
+            if isinstance(mapping[name], str) and name not in _STRING_FIELDS:
+                try:
+                    mapping[name] = float(mapping[name])
+                except ValueError:
+                    pass  # the range check names it
         return cls(**mapping)
 
     def as_dict(self) -> dict:
