@@ -30,8 +30,10 @@ APT_PACKAGES := yade python3 python3-venv python3-yaml python3-pandas \
                 python3-matplotlib python3-pytest
 SUDO := $(if $(filter 0,$(shell id -u)),,sudo)
 
-# What `make study` runs; the Snakemake pipeline replaces it.
-STUDY_CMD ?= $(PYTHON) -m analytic table --re-star 1 --regime laminar
+# What `make study` runs: the default study of config/config.yaml on the local profile
+# (2 cores). Extra snakemake arguments: make study SNAKEMAKE_ARGS="--configfile my.yaml".
+SNAKEMAKE_ARGS ?=
+STUDY_CMD ?= $(VENV)/bin/snakemake --profile profiles/default $(SNAKEMAKE_ARGS)
 PYTEST_ARGS ?=
 
 .PHONY: deps apt-deps venv study test bench clean-venv
