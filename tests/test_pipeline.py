@@ -144,6 +144,12 @@ def test_smoke_study_end_to_end_and_resume(tmp_path):
             "status"} <= set(df.columns)
     first = time.time() - t0
 
+    report = out / "report.html"
+    p = snakemake(wf, "--configfile", cfg, "--report", str(report))
+    assert p.returncode == 0, p.stderr[-3000:]
+    html = report.read_text(errors="replace")
+    assert "shields_alpha0.png" in html and "Extended Shields diagram at one inclination" in html
+
     cases = sorted((wf / "results" / "dem" / "cases").glob("*.json"))
     assert len(cases) == 2
     kept, lost = cases
