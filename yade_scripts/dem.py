@@ -134,9 +134,14 @@ class ThresholdCase:
         Default :func:`analytic.flow.regime_for` of ``re_star``.
     log : callable, optional
         Receives progress lines.
+    track_energy : bool, optional
+        Account the energy of every hold (YADE's ``O.trackEnergy``: a few % slower).
+    allow_unstable_dt : bool, optional
+        Test only: accept ``dem.dt`` above the stability limit, to check that a blow-up is caught.
     """
 
-    def __init__(self, f, alpha_deg, re_star, model: ModelOptions, dem: DemSettings, regime=None, log=None):
+    def __init__(self, f, alpha_deg, re_star, model: ModelOptions, dem: DemSettings, regime=None, log=None,
+                 track_energy=False, allow_unstable_dt=False):
         self.f = float(f)
         self.alpha_deg = 0.0 if self.f == 1.0 else float(alpha_deg)
         self.re_star = float(re_star)
@@ -169,7 +174,7 @@ class ThresholdCase:
         self.buoyancy = float(model.rho_f * model.g * volume(a, self.f))
         self.k_n = dem.kn_factor * self.weight / a
         self.dt_crit = critical_time_step(self.mass, self.inertia_z, self.k_n, a)
-        if dem.dt is not None and dem.dt > self.dt_crit:
+        if dem.dt is not None and dem.dt > self.dt_crit and not allow_unstable_dt:
             raise SettingsError(
                 f"dt = {dem.dt:g} s is above the stability limit dt_crit = {self.dt_crit:.4g} s "
                 f"(sqrt(min(m, I_z/a^2)/k_n) for kn_factor = {dem.kn_factor:g}, a = {a:g} m); "
@@ -179,6 +184,10 @@ class ThresholdCase:
         self.t_g = math.sqrt(a / model.g)
         self.friction_deg = model.psi_deg if dem.friction_deg is None else dem.friction_deg
         self.mu = math.tan(math.radians(self.friction_deg))
+        self.track_energy = bool(track_energy)
+        self.flow_work = 0.0  # [J] work of drag and lift since the scene was built (all holds)
+        self.energy_holds = []  # energy balance of each hold when track_energy
+        self.failure = None
         self.steps = 0
         self.max_overlap = 0.0
         self.n_trapped = 0
@@ -289,53 +298,111 @@ class ThresholdCase:
             NewtonIntegrator(gravity=(0.0, -model.g, 0.0), damping=dem.damping),
         ]
         O.dt = self.dt
+        O.trackEnergy = self.track_energy  # saved with every saveTmp state
         self.min_radius = min(self.member_radii)
+        self.overlap_limit = dem.max_overlap_ratio * self.min_radius
+        if self.sphere:
+            self._member_s, self._member_r = np.zeros(1), np.array([a])
+        else:
+            self._member_s, self._member_r = np.array(s), np.array(r)
+        self._bed_x = np.array(centres)
         self._refresh()
         return self
 
     def _refresh(self):
-        """Re-fetch body handles (a loadTmp replaces every object)."""
-        self.state = self.O.bodies[self.grain_id].state
+        """Re-fetch body handles (a loadTmp replaces every object) and restart the overlap bound."""
+        self.state = st = self.O.bodies[self.grain_id].state
+        self._overlap_exact = self.exact_overlap(st.pos[0], st.pos[1], self.inclination())
+        self._overlap_bound = 0.0
 
     # ------------------------------------------------------------------ stepping
     def _advance(self, n, u_star):
-        """n steps with the flow at u_star; one GrainFlow.forces call per step."""
+        """n steps with the flow at u_star; one GrainFlow.forces call per step.
+
+        Every step is checked right after it is taken (so a failure is reported at the step
+        it happened, whatever ``check_every``): the centre inside the box around the bed
+        (a NaN fails this test too), and the deepest overlap of any member with the three
+        bed bodies below ``max_overlap_ratio`` of the smallest member radius. The overlap
+        test is exact but costs ~10 us, so it runs only when it could fail: between exact
+        tests the overlap can grow by at most the path of the farthest member point,
+        |dx| + |dy| + a |d theta| per step, which is summed and compared with the margin
+        left by the last exact test. The work of the flow force (drag dx + lift dy, from
+        the displacement of each step) is summed into ``self.flow_work``.
+        """
         O, V3 = self.O, self.Vector3
         st, gid, buoy = self.state, self.grain_id, self.buoyancy
         set_f = O.forces.setPermF
-        if u_star == 0.0:
-            set_f(gid, V3(0.0, buoy, 0.0))
-            O.run(n, True)
-            self.steps += n
-            self._check_state()
-            return
         forces, re_star, step = self.flow.forces, self.re_star, O.step
         x_lo, x_hi = -3.0 * self.r_bed, 5.0 * self.r_bed + 2 * self.a
         y_lo, y_hi = 0.0, 2.0 * self.r_bed + 4.0 * self.a
-        atan2 = math.atan2
-        if self.sphere:
-            for _ in range(n):
-                p = st.pos
-                y = p[1]
-                if not (y_lo < y < y_hi and x_lo < p[0] < x_hi):
-                    self.steps += _ + 1
-                    raise Unstable(f"grain thrown off or NaN position {tuple(p)} at step {O.iter}")
-                drag, lift = forces(u_star, y, 0.0, re_star)
+        atan2, a = math.atan2, self.a
+        sphere = self.sphere
+        limit = self.overlap_limit
+        p = st.pos
+        x, y = p[0], p[1]
+        q = st.ori
+        th = 0.0 if sphere else 2.0 * atan2(q[2], q[3])
+        drag = lift = 0.0
+        if u_star == 0.0:
+            set_f(gid, V3(0.0, buoy, 0.0))
+        work = 0.0
+        bound = self._overlap_bound
+        margin = limit - self._overlap_exact
+        for k in range(1, n + 1):
+            if u_star != 0.0:
+                drag, lift = forces(u_star, y, th, re_star)
                 set_f(gid, V3(drag, lift + buoy, 0.0))
-                step()
-        else:
-            for _ in range(n):
-                p = st.pos
-                y = p[1]
-                if not (y_lo < y < y_hi and x_lo < p[0] < x_hi):
-                    self.steps += _ + 1
-                    raise Unstable(f"grain thrown off or NaN position {tuple(p)} at step {O.iter}")
+            step()
+            p = st.pos
+            xn, yn = p[0], p[1]
+            if sphere:
+                thn = 0.0
+            else:
                 q = st.ori  # rotation about z only: (0, 0, sin(t/2), cos(t/2))
-                drag, lift = forces(u_star, y, 2.0 * atan2(q[2], q[3]), re_star)
-                set_f(gid, V3(drag, lift + buoy, 0.0))
-                step()
+                thn = 2.0 * atan2(q[2], q[3])
+            if not (y_lo < yn < y_hi and x_lo < xn < x_hi):
+                self.steps += k
+                self._overlap_bound = bound
+                self._fail_step("thrown_off", f"grain thrown off or NaN position {tuple(p)} at step {O.iter}")
+            work += drag * (xn - x) + lift * (yn - y)
+            bound += abs(xn - x) + abs(yn - y) + a * abs(thn - th)
+            x, y, th = xn, yn, thn
+            if not (bound <= margin):  # also true for a NaN
+                ov = self.exact_overlap(x, y, th)
+                self._overlap_exact, bound = ov, 0.0
+                margin = limit - ov
+                self.max_overlap = max(self.max_overlap, ov)
+                if not (ov <= limit):
+                    self.steps += k
+                    self._overlap_bound = 0.0
+                    self._fail_step("overlap", f"overlap {ov / self.min_radius:.3g} of the smallest member radius "
+                                    f"exceeds max_overlap_ratio = {self.dem.max_overlap_ratio:g} at step {O.iter}")
+        self._overlap_bound = bound
+        self.flow_work += work
         self.steps += n
         self._check_state()
+
+    def exact_overlap(self, x, y, th):
+        """Deepest overlap [m] of any grain member with the three bed bodies (planar geometry).
+
+        Member i at s_i on the major axis, radius r_i; bed circle j of radius R at (x_j, 0):
+        overlap = r_i + R - |C + s_i e(th) - O_j|. A NaN input gives NaN.
+        """
+        s, r = self._member_s, self._member_r
+        px = x + s * math.cos(th)
+        py = y + s * math.sin(th)
+        bx = self._bed_x[:, None]
+        d = np.sqrt((px[None, :] - bx) ** 2 + py[None, :] ** 2)
+        ov = (r[None, :] + self.r_bed) - d
+        m = float(ov.max())
+        return m if not np.isnan(ov).any() else math.nan
+
+    def _fail_step(self, kind, message):
+        self.failure = {"kind": kind, "step": self.O.iter, "steps_total": self.steps,
+                        # overlap guaranteed at the step before (last exact value + path since)
+                        "overlap_bound_before_over_min_radius": (self._overlap_exact + self._overlap_bound)
+                        / self.min_radius}
+        raise Unstable(message)
 
     def _check_state(self):
         st = self.state
@@ -371,11 +438,9 @@ class ThresholdCase:
                     slide = i.phys.shearForce.norm() >= (1.0 - 1e-6) * self.mu * fn
             contacts.append((touch, slide))
         self.max_overlap = max(self.max_overlap, overlap)
-        if overlap > self.dem.max_overlap_ratio * self.min_radius:
-            raise Unstable(
-                f"overlap {overlap / self.min_radius:.3g} of the smallest member radius exceeds "
-                f"max_overlap_ratio = {self.dem.max_overlap_ratio:g} at step {self.O.iter}"
-            )
+        if overlap > self.overlap_limit:  # the contact law's own depth (the per-step test is geometric)
+            self._fail_step("overlap", f"overlap {overlap / self.min_radius:.3g} of the smallest member radius "
+                            f"exceeds max_overlap_ratio = {self.dem.max_overlap_ratio:g} at step {self.O.iter}")
         speed = max(math.hypot(v[0], v[1]), abs(w[2]) * self.a)
         return (p[0], p[1], self.inclination()), speed, contacts
 
@@ -404,6 +469,7 @@ class ThresholdCase:
         t_max = max_time * self.t_g
         t0 = self.O.time
         start, _, _ = self.probe()
+        e0 = self.energy_snapshot(clear=True) if self.track_energy else None
         last = start
         path = {"R": 0.0, "S": 0.0, "SC": 0.0, "other": 0.0}
         rest_t, rest_pos = None, None
@@ -443,7 +509,13 @@ class ThresholdCase:
         end = last
         moved = math.hypot(end[0] - start[0], end[1] - start[1]) / a + abs(end[2] - start[2])
         trapped = outcome == "rest" and moved > dem.trap_distance
+        energy = None
+        if e0 is not None:
+            energy = self.energy_balance(e0, self.energy_snapshot())
+            energy.update(tau_star=tau_star, outcome=outcome)
+            self.energy_holds.append(energy)
         return outcome, {
+            "energy": energy,
             "tau_star": tau_star,
             "outcome": outcome,
             "trapped": trapped,
@@ -453,6 +525,40 @@ class ThresholdCase:
             "path": path,
             "runs": runs,
         }
+
+    def energy_snapshot(self, clear=False):
+        """State energies [J] now; ``clear`` restarts YADE's incremental dissipation counters."""
+        st = self.state
+        v, w = st.vel, st.angVel
+        e = dict(self.O.energy.items())
+        snap = {
+            "kinetic": 0.5 * self.mass * (v[0] ** 2 + v[1] ** 2) + 0.5 * self.inertia_z * w[2] ** 2,
+            "potential": self.weight * st.pos[1],  # submerged weight: gravity and buoyancy
+            "elastic": e.get("elastPotential", 0.0),
+            "flow_work": self.flow_work,
+        }
+        if clear:
+            self.O.energy.clear()
+        return snap
+
+    def energy_balance(self, e0, e1):
+        """Work of the flow against kinetic, potential, elastic and dissipated energy of one hold.
+
+        ``residual_rel`` = (work - dE_kin - dE_pot - dE_el - dissipated) divided by the largest of
+        |work| and the sum of the magnitudes of the other terms (a hold without flow has no work).
+        Dissipation: YADE's ``plastDissip`` (Coulomb slip of CundallStrack) and ``nonviscDamp``
+        (NewtonIntegrator's local damping), both counted since ``e0``.
+        """
+        e = dict(self.O.energy.items())
+        plast, damp = e.get("plastDissip", 0.0), e.get("nonviscDamp", 0.0)
+        work = e1["flow_work"] - e0["flow_work"]
+        d_kin, d_pot = e1["kinetic"] - e0["kinetic"], e1["potential"] - e0["potential"]
+        d_el = e1["elastic"] - e0["elastic"]
+        residual = work - d_kin - d_pot - d_el - plast - damp
+        scale = max(abs(work), abs(d_kin) + abs(d_pot) + abs(d_el) + abs(plast) + abs(damp), 1e-300)
+        return {"flow_work_J": work, "d_kinetic_J": d_kin, "d_potential_J": d_pot, "d_elastic_J": d_el,
+                "plastic_dissipation_J": plast, "damping_dissipation_J": damp, "residual_J": residual,
+                "residual_rel": residual / scale, "scale_J": scale}
 
     def _progress(self, pos):
         every = self.dem.progress_every
@@ -643,6 +749,8 @@ class ThresholdCase:
             "trials": [{k: v for k, v in t.items() if k in ("tau_star", "outcome", "trapped", "moved", "sim_time_tg")}
                        for t in self.trials],
             "max_overlap_over_min_radius": self.max_overlap / min(getattr(self, "member_radii", [self.a])),
+            "failure": self.failure,
+            "energy_holds": self.energy_holds if self.track_energy else None,
             "mode_rule": MODE_RULE,
             "settings": self.dem.as_dict(),
             "model": self.model.as_dict(),

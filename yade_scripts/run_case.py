@@ -40,6 +40,10 @@ def parse_args(argv=None):
                    help="override one dem setting (YAML value), repeatable")
     p.add_argument("--hold-tau", type=float, help="hold this tau* from rest instead of searching")
     p.add_argument("--hold-time", type=float, default=None, help="hold duration [sqrt(a/g)]")
+    p.add_argument("--no-stop-at-rest", action="store_true", help="with --hold-tau: hold the full --hold-time")
+    p.add_argument("--track-energy", action="store_true", help="energy balance of every hold (O.trackEnergy)")
+    p.add_argument("--allow-unstable-dt", action="store_true",
+                   help="TEST ONLY: accept dem.dt above the stability limit (to check a blow-up is caught)")
     return p.parse_args(argv)
 
 
@@ -81,7 +85,8 @@ def validate(args):
 def run(args, model, dem):
     from yade_scripts.dem import ThresholdCase, Unstable
 
-    case = ThresholdCase(args.f, args.alpha, args.re_star, model, dem, regime=args.regime)
+    case = ThresholdCase(args.f, args.alpha, args.re_star, model, dem, regime=args.regime,
+                         track_energy=args.track_energy, allow_unstable_dt=args.allow_unstable_dt)
     if args.hold_tau is None:
         return case.run()
     import time
@@ -90,7 +95,7 @@ def run(args, model, dem):
     try:
         case.build()
         case.settle()
-        outcome, info = case.hold(args.hold_tau, args.hold_time or dem.trial_time)
+        outcome, info = case.hold(args.hold_tau, args.hold_time or dem.trial_time, stop_at_rest=not args.no_stop_at_rest)
         res = {"status": "ok", "reason": "", "hold": {k: v for k, v in info.items() if k != "path"},
                "hold_path_over_a": {k: v / case.a for k, v in info["path"].items()},
                "tau_star_c": None, "mode": "none"}
@@ -108,7 +113,8 @@ def main(argv=None):
         # case-dependent checks (the step above the stability limit) also before the scene
         from yade_scripts.dem import ThresholdCase
 
-        ThresholdCase(args.f, args.alpha, args.re_star, model, dem, regime=args.regime, log=lambda s: None)
+        ThresholdCase(args.f, args.alpha, args.re_star, model, dem, regime=args.regime, log=lambda s: None,
+                      allow_unstable_dt=args.allow_unstable_dt)
     except ValueError as exc:  # SettingsError, OptionError
         print(f"run_case.py: error: {exc}", file=sys.stderr)
         return 2
