@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ._num import sin_cos
 from .options import ModelOptions
 from .shape import sphericities
 
@@ -130,12 +131,12 @@ class DragModel:
     def cd_parallel(self, re):
         """C_D with the flow along the major axis (alpha = 0) [-]."""
         c = self._c0
-        return c[0] / re + c[1] / np.sqrt(re) + c[2]
+        return c[0] / re + c[1] * re**-0.5 + c[2]
 
     def cd_normal(self, re):
         """C_D with the flow normal to the major axis (alpha = 90 deg) [-]."""
         c = self._c90
-        return c[0] / re + c[1] / np.sqrt(re) + c[2]
+        return c[0] / re + c[1] * re**-0.5 + c[2]
 
     def coefficients(self, re, alpha_rad):
         """Drag and lift coefficients at Reynolds number ``re`` and inclination ``alpha_rad``.
@@ -152,14 +153,15 @@ class DragModel:
         -------
         cd, cl : float or array
         """
-        re = np.asarray(re, dtype=float)
-        sin_a = np.sin(alpha_rad)
-        s_abs = np.abs(sin_a)
+        if not isinstance(re, float):
+            re = np.asarray(re, dtype=float)
+        sin_a, cos_a = sin_cos(alpha_rad)
+        s_abs = abs(sin_a)
         cd0 = self.cd_parallel(re)
         cd = cd0 + (self.cd_normal(re) - cd0) * s_abs**self.n
         if self.is_sphere:  # no inclination, no lift: a sphere is a sphere
             return cd0, 0.0 * cd0
-        cl = cd * sin_a**2 * np.cos(alpha_rad)
+        cl = cd * sin_a**2 * cos_a
         return cd, cl
 
 

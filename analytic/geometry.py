@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ._num import sin_cos
 from .options import OptionError
 from .shape import check_f
 
@@ -72,8 +73,8 @@ def vertical_extent(a, f, alpha_rad):
     >>> float(vertical_extent(1.0, 0.5, np.pi / 2))
     2.0
     """
-    b = a * f
-    return 2.0 * np.sqrt((a * np.sin(alpha_rad)) ** 2 + (b * np.cos(alpha_rad)) ** 2)
+    s, c = sin_cos(alpha_rad)
+    return 2.0 * ((a * s) ** 2 + (a * f * c) ** 2) ** 0.5
 
 
 def surface_point(a, f, alpha_rad, theta):

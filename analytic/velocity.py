@@ -29,6 +29,7 @@ __all__ = [
 ]
 
 _GL_CACHE: dict = {}
+_NODE_CACHE: dict = {}
 
 
 def _gauss_legendre(n):
@@ -55,10 +56,25 @@ def _sin2_weighted(g, lower_t, n):
     give ~1e-12 for smooth g; ``lower_t`` in [-1, 1).
     """
     s_max = math.acos(max(-1.0, min(1.0, lower_t)))
+    t, weights = _nodes(n, s_max)
+    return float(np.dot(weights, g(t)))
+
+
+def _nodes(n, s_max):
+    """Nodes t = cos(s) and weights (2/pi) (s_max/2) w sin^2(s) of :func:`_sin2_weighted`.
+
+    The whole ellipse (s_max = pi), the usual case, is cached: the DEM asks
+    for it every time step.
+    """
+    key = (n, s_max)
+    if key in _NODE_CACHE:
+        return _NODE_CACHE[key]
     x, w = _gauss_legendre(n)
     s = 0.5 * s_max * (x + 1.0)
-    t = np.cos(s)
-    return (2.0 / math.pi) * 0.5 * s_max * float(np.dot(w, g(t) * np.sin(s) ** 2))
+    out = (np.cos(s), (2.0 / math.pi) * 0.5 * s_max * w * np.sin(s) ** 2)
+    if s_max == math.pi:
+        _NODE_CACHE[key] = out
+    return out
 
 
 def mean_velocity_ratio_laminar(re_star, d_star, p_y, d_eq, n=48):
@@ -95,7 +111,9 @@ def mean_velocity_ratio_laminar(re_star, d_star, p_y, d_eq, n=48):
         h = 0.5 * p_y
         lower_t = -d_star / h - 1.0
         centroid = _sin2_weighted(lambda t: d_star + h * (1.0 + t), lower_t, n)
-    return np.asarray(re_star, dtype=float) * centroid / d_eq
+    if not isinstance(re_star, float):
+        re_star = np.asarray(re_star, dtype=float)
+    return re_star * centroid / d_eq
 
 
 def log_law(y, y0, kappa):
