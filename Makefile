@@ -68,6 +68,7 @@ $(VENV_STAMP): requirements.txt | $(VENV_PIP)
 
 study: deps
 	$(STUDY_CMD)
+	$(VENV)/bin/snakemake --profile profiles/default $(SNAKEMAKE_ARGS) --report results/report.html
 
 test: deps
 	$(PYTHON) -m pytest $(PYTEST_ARGS)
