@@ -365,18 +365,20 @@ class ThresholdCase:
                 self._overlap_bound = bound
                 self._fail_step("thrown_off", f"grain thrown off or NaN position {tuple(p)} at step {O.iter}")
             work += drag * (xn - x) + lift * (yn - y)
-            bound += abs(xn - x) + abs(yn - y) + a * abs(thn - th)
+            inc = abs(xn - x) + abs(yn - y) + a * abs(thn - th)
+            bound += inc
             x, y, th = xn, yn, thn
             if not (bound <= margin):  # also true for a NaN
                 ov = self.exact_overlap(x, y, th)
+                if not (ov <= limit):
+                    self.steps += k
+                    self._overlap_bound = bound - inc  # the guarantee held at the step before
+                    self.max_overlap = max(self.max_overlap, ov) if ov == ov else self.max_overlap
+                    self._fail_step("overlap", f"overlap {ov / self.min_radius:.3g} of the smallest member radius "
+                                    f"exceeds max_overlap_ratio = {self.dem.max_overlap_ratio:g} at step {O.iter}", overlap=ov)
                 self._overlap_exact, bound = ov, 0.0
                 margin = limit - ov
                 self.max_overlap = max(self.max_overlap, ov)
-                if not (ov <= limit):
-                    self.steps += k
-                    self._overlap_bound = 0.0
-                    self._fail_step("overlap", f"overlap {ov / self.min_radius:.3g} of the smallest member radius "
-                                    f"exceeds max_overlap_ratio = {self.dem.max_overlap_ratio:g} at step {O.iter}")
         self._overlap_bound = bound
         self.flow_work += work
         self.steps += n
@@ -397,8 +399,9 @@ class ThresholdCase:
         m = float(ov.max())
         return m if not np.isnan(ov).any() else math.nan
 
-    def _fail_step(self, kind, message):
+    def _fail_step(self, kind, message, overlap=None):
         self.failure = {"kind": kind, "step": self.O.iter, "steps_total": self.steps,
+                        "overlap_over_min_radius": None if overlap is None else overlap / self.min_radius,
                         # overlap guaranteed at the step before (last exact value + path since)
                         "overlap_bound_before_over_min_radius": (self._overlap_exact + self._overlap_bound)
                         / self.min_radius}
