@@ -200,6 +200,7 @@ class ThresholdCase:
     # ------------------------------------------------------------------ scene
     def build(self):
         """Bed, grain at its analytic resting position, engines. Returns self."""
+        _main_builtins_module()
         import yade  # noqa: F401
         from yade import O, Quaternion, Vector3, utils
         from yade.wrapper import (
@@ -767,6 +768,17 @@ class ThresholdCase:
             except Exception:  # noqa: BLE001
                 out["final"] = None
         return out
+
+
+def _main_builtins_module():
+    """YADE's import runs ``__builtins__.<label> = ...`` in ``__main__``'s namespace, which fails
+    where ``__main__`` is an imported module (a multiprocessing "spawn" worker's ``__mp_main__``
+    holds ``__builtins__`` as a dict): give it the builtins module, as a script has."""
+    import builtins
+
+    main = sys.modules.get("__main__")
+    if main is not None and not isinstance(getattr(main, "__builtins__", builtins), type(builtins)):
+        main.__builtins__ = builtins
 
 
 def _num_or_none(x):
