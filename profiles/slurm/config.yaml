@@ -1,36 +1,56 @@
 # Run the study on a Slurm cluster through the Snakemake SLURM executor plugin
-# (snakemake-executor-plugin-slurm, pinned in requirements.txt):
+# (snakemake-executor-plugin-slurm, pinned in requirements.txt), from the repository root
+# on the login node:
 #
-#   snakemake --profile profiles/slurm [--configfile config/your_study.yaml]
+#   snakemake --workflow-profile profiles/slurm [--configfile config/your_study.yaml]
 #
-# Snakemake stays on the login node and submits one Slurm job per rule instance;
-# each DEM case is one single-core job. Edit the placeholders below for your site.
+# Give it as --workflow-profile (or as `--profile profiles/slurm --workflow-profile none`):
+# with a plain `--profile profiles/slurm`, Snakemake also loads profiles/default as the
+# workflow profile and its local settings (cores, latency-wait 5 s) win over these.
+# Snakemake stays on the login node and submits one Slurm job per rule instance; each DEM
+# case is one single-core job. tests/test_slurm_cluster.py runs config/smoke.yaml with this
+# file, unchanged, on a one-node Slurm cluster. Edit the PLACEHOLDERs for your site.
 executor: slurm
 jobs: 100                       # at most this many jobs queued or running at once
 default-resources:
-  slurm_partition: "debug"      # PLACEHOLDER: your partition (sinfo -s lists them)
-  # slurm_account: "myaccount"  # PLACEHOLDER: your account (sacctmgr show assoc user=$USER);
+  slurm_partition: "debug"      # PLACEHOLDER: your partition (`sinfo -s` lists them)
+  # slurm_account: "myaccount"  # PLACEHOLDER: your account (`sacctmgr show assoc user=$USER`);
                                 # without one the plugin warns and submits with the user's default
-  runtime: 10                   # minutes, for the short rules (analytic curves, merge, figures:
-                                # each under 30 s measured on one core, see benchmarks/snakemake/)
-  mem_mb: 1000
+  runtime: 10                   # minutes, for any rule not listed below
+  mem_mb: 1000                  # MB, likewise
+# Per rule, from the measured benchmarks (one core each): benchmarks/snakemake/*.tsv (wall time
+# s, peak RSS max_rss in MB, of each rule in the smoke study) and results/dem/bench_dem.log
+# (36 Table 1 DEM cases: median 0.8 s, max 2.5 s). The limits leave a wide margin for bigger
+# studies, slower nodes and the DEM's own retry; Slurm kills a job that exceeds them.
 set-resources:
-  dem_case:                     # one DEM threshold case: one core, runtime and memory from the
-    cpus_per_task: 1            # measured benchmarks (median 1-10 s, worst cases a few minutes,
-    runtime: 30                 # peak RSS ~200 MB; see results/dem/ and the README), with margin
-    mem_mb: 800
+  analytic_curves:              # measured 1.2 s, 113 MB RSS
+    runtime: 5
+    mem_mb: 500
+  dem_case:                     # one DEM threshold case: measured 1.6 s and 347 MB RSS for the
+    cpus_per_task: 1            # smoke case, 2.5 s the slowest Table 1 case; YADE runs one thread
+    runtime: 30                 # (OMP_NUM_THREADS=1); a failed case is retried inside the job with
+    mem_mb: 800                 # half the time step, so allow for at least twice the time
+  merge:                        # measured 1.3 s, 109 MB RSS
+    runtime: 5
+    mem_mb: 1000
+  figures:                      # measured 2.4 s, 154 MB RSS (the default study draws more curves)
+    runtime: 5
+    mem_mb: 1500
 set-threads:
-  dem_case: 1
-# Requeue a job that the cluster preempted or lost, and retry a failed job once
-# (a DEM case that fails numerically is already retried inside the job with half the step).
+  dem_case: 1                   # one core per DEM job, as cpus_per_task above
+# Requeue a job that the cluster preempted or lost (sbatch --requeue),
+# and resubmit a failed job once (a DEM case that fails numerically is already retried inside
+# the job with half the step).
 slurm-requeue: true
 retries: 1
-# Job status from squeue: clusters without Slurm accounting (sacct) would otherwise be
-# polled forever. squeue forgets a finished job after MinJobAge (600 s recommended).
+# Job status from squeue, which works with or without Slurm accounting: without it sacct fails
+# and the plugin would poll forever. squeue forgets a finished job after the cluster's MinJobAge
+# (`scontrol show config | grep MinJobAge`; default 300 s): the plugin falls back to sacct when
+# MinJobAge is below 3x the first wait below. With accounting, `sacct` gives failure reasons too.
 slurm-status-command: squeue
-slurm-init-seconds-before-status-checks: 20
-latency-wait: 60                # shared file systems may show outputs late
-keep-going: true
-rerun-incomplete: true
+slurm-init-seconds-before-status-checks: 20   # first status check 20 s after a submission
+latency-wait: 60                # shared file systems may show a job's outputs late
+keep-going: true                # a failed job does not stop the others; finished cases stay
+rerun-incomplete: true          # a case interrupted mid-run is redone, and only it
 rerun-triggers: mtime           # as locally: finished cases are never redone or overwritten
-printshellcmds: true
+printshellcmds: true            # the shell command of each job in the log
