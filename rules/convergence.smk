@@ -1,5 +1,6 @@
 # DEM error against run time (issue 5): every cost/accuracy knob over a range, against the
 # analytic rolling threshold or an extrapolated finest clump. `snakemake convergence`.
+# The YADE part runs under Debian's python3 (library mode), its worker processes one core each.
 import os
 
 YADE_PYTHON = os.environ.get("SHIELDS_YADE_PYTHON", "/usr/bin/python3")

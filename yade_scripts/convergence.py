@@ -34,7 +34,9 @@ Reference of a case
 ``analytic``: the analytic rolling threshold (the grain pivots on its downstream
 contact; the DEM has no modelling freedom left there except contact stiffness,
 which only changes the rest geometry by ~a / kn_factor).
-``clump``: where the analytic balances do not describe what the DEM grain does
+``clump`` (set it for flat grains: f = 0.5 at 35 deg has an analytic rolling mode, yet the DEM grain
+makes trapped moves first and needs twice that load): where the analytic balances do not describe
+what the DEM grain does
 (two-contact sliding with trapped moves, or a grain that cannot rest at its
 inclination), the finest clumps, run at the ``reference`` settings, extrapolated
 to N -> infinity by Richardson: with t1, t2, t3 at N, 2N, 4N the observed order is
@@ -62,8 +64,9 @@ from yade_scripts.studies import load_configs, read_jsonl, run_jobs, write_jsonl
 
 DEFAULTS = {  # the production study (config/config.yaml's `convergence:` section says the same)
     "re_star": 1.0,
-    "cases": [{"f": 1.0, "alpha_deg": 0.0}, {"f": 0.9, "alpha_deg": 0.0}, {"f": 0.5, "alpha_deg": 0.0},
-              {"f": 0.5, "alpha_deg": 35.0}, {"f": 0.25, "alpha_deg": 0.0}, {"f": 0.25, "alpha_deg": 35.0}],
+    "cases": [{"f": 1.0, "alpha_deg": 0.0}, {"f": 0.9, "alpha_deg": 0.0},
+              {"f": 0.5, "alpha_deg": 0.0, "reference": "clump"}, {"f": 0.5, "alpha_deg": 35.0, "reference": "clump"},
+              {"f": 0.25, "alpha_deg": 0.0, "reference": "clump"}, {"f": 0.25, "alpha_deg": 35.0, "reference": "clump"}],
     "knobs": {
         "n_spheres": [11, 21, 41, 81, 161],
         "dt_safety": [0.05, 0.1, 0.25, 0.5, 1.0],
@@ -285,7 +288,7 @@ def write_outputs(config, records, out_dir):
     names = [case_name(c) for c in sec["cases"]]
     ncol = min(3, len(names))
     nrow = math.ceil(len(names) / ncol)
-    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 4.2 * nrow), squeeze=False)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(5.2 * ncol, 4.6 * nrow), squeeze=False)
     colours = dict(zip(list(KNOBS) + ["reference"], plt.rcParams["axes.prop_cycle"].by_key()["color"]))
     floor = 1e-5
     knees = {}

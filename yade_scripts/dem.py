@@ -473,7 +473,7 @@ class ThresholdCase:
         t_max = max_time * self.t_g
         t0 = self.O.time
         start, _, _ = self.probe()
-        e0 = self.energy_snapshot(clear=True) if self.track_energy else None
+        e0 = self.energy_snapshot() if self.track_energy else None
         last = start
         path = {"R": 0.0, "S": 0.0, "SC": 0.0, "other": 0.0}
         rest_t, rest_pos = None, None
@@ -530,31 +530,34 @@ class ThresholdCase:
             "runs": runs,
         }
 
-    def energy_snapshot(self, clear=False):
-        """State energies [J] now; ``clear`` restarts YADE's incremental dissipation counters."""
+    def energy_snapshot(self):
+        """State energies [J] now, and YADE's cumulated dissipation (differences make a balance).
+
+        YADE's ``O.energy.clear()`` is not used: after it the engines' cached entries stop
+        reporting in this build (the items stay empty), so counters are differenced instead.
+        """
         st = self.state
         v, w = st.vel, st.angVel
         e = dict(self.O.energy.items())
-        snap = {
+        return {
             "kinetic": 0.5 * self.mass * (v[0] ** 2 + v[1] ** 2) + 0.5 * self.inertia_z * w[2] ** 2,
             "potential": self.weight * st.pos[1],  # submerged weight: gravity and buoyancy
             "elastic": e.get("elastPotential", 0.0),
+            "plastic": e.get("plastDissip", 0.0),
+            "damping": e.get("nonviscDamp", 0.0),
             "flow_work": self.flow_work,
         }
-        if clear:
-            self.O.energy.clear()
-        return snap
 
-    def energy_balance(self, e0, e1):
+    @staticmethod
+    def energy_balance(e0, e1):
         """Work of the flow against kinetic, potential, elastic and dissipated energy of one hold.
 
         ``residual_rel`` = (work - dE_kin - dE_pot - dE_el - dissipated) divided by the largest of
         |work| and the sum of the magnitudes of the other terms (a hold without flow has no work).
         Dissipation: YADE's ``plastDissip`` (Coulomb slip of CundallStrack) and ``nonviscDamp``
-        (NewtonIntegrator's local damping), both counted since ``e0``.
+        (NewtonIntegrator's local damping), both counted from ``e0`` to ``e1``.
         """
-        e = dict(self.O.energy.items())
-        plast, damp = e.get("plastDissip", 0.0), e.get("nonviscDamp", 0.0)
+        plast, damp = e1["plastic"] - e0["plastic"], e1["damping"] - e0["damping"]
         work = e1["flow_work"] - e0["flow_work"]
         d_kin, d_pot = e1["kinetic"] - e0["kinetic"], e1["potential"] - e0["potential"]
         d_el = e1["elastic"] - e0["elastic"]

@@ -1,0 +1,60 @@
+# DEM stability on stiff and extreme cases (issue 5): stiffness 0.01x to 1000x, the flattest and
+# most inclined grains, the smallest grain, extreme Re*, a grain at rest for a long time; each
+# with its status, overlap, drift and energy balance. `snakemake stability`.
+# YADE_PYTHON comes from rules/convergence.smk (included first).
+
+
+rule stability_runs:
+    message:
+        "DEM stability runs (every case of the stability section, {threads} worker processes)"
+    input:
+        "yade_scripts/stability.py",
+        "yade_scripts/dem.py",
+    output:
+        f"{OUT}/stability/runs.jsonl",
+    log:
+        "logs/stability/runs.log",
+    benchmark:
+        "benchmarks/snakemake/stability_runs.tsv"
+    resources:
+        runtime=60,
+        mem_mb=1600,
+    threads: 2
+    params:
+        yade_python=YADE_PYTHON,
+        configs=CONFIG_ARGS,
+    shell:
+        "OMP_NUM_THREADS=1 {params.yade_python} yade_scripts/stability.py run {params.configs} "
+        "--out {output} --jobs {threads} > {log} 2>&1"
+
+
+rule stability_report:
+    message:
+        "DEM stability report and summary"
+    input:
+        f"{OUT}/stability/runs.jsonl",
+    output:
+        csv=f"{OUT}/stability/report.csv",
+        md=f"{OUT}/stability/summary.md",
+    log:
+        "logs/stability/report.log",
+    benchmark:
+        "benchmarks/snakemake/stability_report.tsv"
+    resources:
+        runtime=5,
+        mem_mb=500,
+    threads: 1
+    params:
+        python=PYTHON,
+        configs=CONFIG_ARGS,
+    shell:
+        "{params.python} yade_scripts/stability.py report {params.configs} --runs {input} "
+        "--out-dir $(dirname {output.csv}) > {log} 2>&1"
+
+
+rule stability:
+    message:
+        "DEM stability study done"
+    input:
+        rules.stability_report.output,
+    localrule: True

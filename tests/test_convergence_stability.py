@@ -1,0 +1,187 @@
+"""Issue 5: blow-ups caught at the step they happen, unstable steps refused, and the reduced
+convergence and stability studies through Snakemake (about 2 minutes on 2 cores).
+
+YADE runs in subprocesses of Debian's /usr/bin/python3 (library mode). Expected values are
+stated per test: the step of a failure must not depend on how often the slow checks run
+(``check_every``), and the convergence error must fall as the clump resolution rises.
+"""
+
+import csv
+import json
+import math
+import os
+import re
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from analytic.options import ModelOptions
+from analytic.shape import inertia_minor, volume
+
+ROOT = Path(__file__).resolve().parents[1]
+PY = "/usr/bin/python3"
+pytestmark = [
+    pytest.mark.yade,
+    pytest.mark.skipif(not os.path.exists("/usr/lib/x86_64-linux-gnu/yade-double/py/yade"), reason="no YADE"),
+]
+WORKFLOW_PARTS = ["Snakefile", "rules", "scripts", "config", "report", "profiles", "analytic", "yade_scripts"]
+
+
+def dt_crit(f, a=1e-3, kn_factor=1e4):
+    """sqrt(min(m, I_z / a^2) / k_n), k_n = kn_factor W / a (yade_scripts.dem.critical_time_step)."""
+    m = ModelOptions()
+    mass = m.rho_s * volume(a, f)
+    weight = (m.rho_s - m.rho_f) * m.g * volume(a, f)
+    return math.sqrt(min(mass, inertia_minor(mass, a, f) / a**2) / (kn_factor * weight / a))
+
+
+def run_case(tmp_path, *args, name="case.json", timeout=240):
+    out = tmp_path / name
+    env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH="")
+    proc = subprocess.run([PY, str(ROOT / "yade_scripts" / "run_case.py"), *map(str, args), "--out", str(out),
+                           "--set", "progress_every=0"], cwd=ROOT, env=env, capture_output=True, text=True,
+                          timeout=timeout)
+    return proc, (json.loads(out.read_text()) if out.exists() else None)
+
+
+def step_in(reason):
+    return int(re.search(r"at step (\d+)", reason).group(1))
+
+
+def test_blown_up_time_step_stops_unstable_at_the_step_it_happens(tmp_path):
+    # five times the stability limit, let through by the test-only switch: the contact spring
+    # integration diverges during settling; the per-step test stops it at that step, the same
+    # one whether the slow checks run every 50 steps or every step
+    dt = 5.0 * dt_crit(0.5)
+    steps = []
+    for every in (50, 1):
+        proc, res = run_case(tmp_path, "--f", 0.5, "--alpha", 0, "--re-star", 1, "--set", f"dt={dt!r}",
+                             "--set", f"check_every={every}", "--allow-unstable-dt", name=f"u{every}.json")
+        assert proc.returncode == 0, proc.stderr
+        assert res["status"] == "unstable"
+        assert res["failure"]["kind"] in ("thrown_off", "overlap")
+        assert ("thrown off" in res["reason"]) or ("exceeds max_overlap_ratio" in res["reason"])
+        assert res["failure"]["step"] == res["steps"] == step_in(res["reason"])  # no loadTmp yet: iter = steps
+        assert res["tau_star_c"] is None and "NaN" not in json.dumps(res)
+        steps.append(res["steps"])
+    assert steps[0] == steps[1] < 1000
+
+
+def test_overlap_past_the_bound_is_caught_within_the_step(tmp_path):
+    # a tight bound (0.003 of the tip radius) that the landing beyond the downstream cylinder
+    # passes: the failure is at the first step past it, with the bound guaranteed at the step
+    # before (last exact overlap + the path since), whatever the interval of the slow checks
+    common = ["--f", 0.5, "--alpha", 0, "--re-star", 1, "--set", "max_overlap_ratio=0.003"]
+    for every in (50, 1):
+        proc, res = run_case(tmp_path, *common, "--set", f"check_every={every}", name=f"o{every}.json")
+        assert proc.returncode == 0, proc.stderr
+        assert res["status"] == "unstable" and "exceeds max_overlap_ratio = 0.003" in res["reason"]
+        fail = res["failure"]
+        assert fail["kind"] == "overlap" and fail["overlap_over_min_radius"] > 0.003
+        assert fail["overlap_bound_before_over_min_radius"] <= 0.003
+        assert fail["step"] == step_in(res["reason"]) and fail["steps_total"] == res["steps"]
+
+
+def test_unstable_time_step_refused_and_automatic_step_below_the_limit(tmp_path):
+    limit = dt_crit(0.25)
+    proc, res = run_case(tmp_path, "--f", 0.25, "--alpha", 0, "--re-star", 1, "--set", f"dt={1.01 * limit!r}")
+    assert proc.returncode == 2 and res is None
+    assert "above the stability limit" in proc.stderr and "Using python version" not in proc.stderr
+    proc, res = run_case(tmp_path, "--f", 0.25, "--alpha", 0, "--re-star", 1, "--set", "kn_factor=1e7",
+                         "--hold-tau", 0, "--hold-time", 2, name="stiff.json")
+    assert proc.returncode == 0, proc.stderr
+    assert res["status"] == "ok" and res["dt"] == pytest.approx(0.5 * dt_crit(0.25, kn_factor=1e7), rel=1e-12)
+
+
+def workflow_copy(tmp_path):
+    for part in WORKFLOW_PARTS:
+        src = ROOT / part
+        if src.is_dir():
+            shutil.copytree(src, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
+        else:
+            shutil.copy(src, tmp_path / part)
+    snakefile = tmp_path / "Snakefile"
+    text = snakefile.read_text()
+    for rule in ("convergence", "stability"):  # until the Snakefile includes them
+        if f"rules/{rule}.smk" not in text:
+            text += f'\ninclude: "rules/{rule}.smk"\n'
+    snakefile.write_text(text)
+    return tmp_path
+
+
+def snakemake(cwd, *args, timeout=600):
+    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
+    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, capture_output=True, text=True,
+                          timeout=timeout, env=env)
+
+
+REDUCED = {
+    "output_dir": "results/reduced",
+    "convergence": {
+        "re_star": 1,
+        "cases": [{"f": 0.5, "alpha_deg": 0}],
+        "knobs": {"n_spheres": [5, 11, 21], "rel_tol": [1.0e-2]},
+        "reference": {"n_spheres": [41, 81, 161], "dem": {"rel_tol": 1.0e-3}},
+    },
+    "stability": {
+        "stiffness": {"shapes": [{"f": 0.9, "alpha_deg": 15}], "kn_multipliers": [0.01, 1, 100],
+                      "dem": {"rel_tol": 3.0e-3}},
+        "extreme_shapes": [{"f": 0.15, "alpha_deg": 60}],
+        "small_grain": {"a": 5.0e-4, "shapes": [{"f": 1.0, "alpha_deg": 0}]},
+        "re_star_extremes": {"re_star": [5000], "shapes": [{"f": 0.5, "alpha_deg": 15}]},
+        "rest": {"shapes": [{"f": 0.5, "alpha_deg": 25}], "hold_time": 300},
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def reduced_study(tmp_path_factory):
+    wf = workflow_copy(tmp_path_factory.mktemp("wf"))
+    (wf / "config" / "reduced.yaml").write_text(yaml.safe_dump(REDUCED))
+    p = snakemake(wf, "convergence", "stability", "--cores", "2", "--configfile", "config/reduced.yaml")
+    assert p.returncode == 0, p.stderr[-3000:] + p.stdout[-3000:]
+    return wf / "results" / "reduced"
+
+
+def read_csv(path):
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def test_reduced_convergence_error_falls_as_the_resolution_rises(reduced_study):
+    out = reduced_study / "convergence"
+    rows = read_csv(out / "error_vs_runtime.csv")
+    assert (out / "error_vs_runtime.png").stat().st_size > 10000
+    assert {"case", "knob", "value", "tau_star_c", "reference", "reference_kind", "rel_error",
+            "wall_time_s"} <= set(rows[0])
+    n = sorted(((int(float(r["value"])), abs(float(r["rel_error"]))) for r in rows if r["knob"] == "n_spheres"))
+    assert [v for v, _ in n] == [5, 11, 21, 41]  # the default (41) is on the curve
+    errors = [e for _, e in n]
+    assert errors[0] > 0.03  # 5 members: a bumpy grain, several % off
+    assert all(later < earlier for earlier, later in zip(errors, errors[1:]))
+    assert errors[-1] < 0.01
+    assert {r["reference_kind"] for r in rows} <= {"clump_richardson", "clump_finest"}
+    assert "nan" not in (out / "error_vs_runtime.csv").read_text().lower()
+
+
+def test_reduced_stability_every_case_finished_without_nan(reduced_study):
+    out = reduced_study / "stability"
+    text = (out / "report.csv").read_text()
+    assert "nan" not in text.lower()
+    rows = read_csv(out / "report.csv")
+    assert len(rows) == 3 + 1 + 2 + 1 + 1
+    for r in rows:
+        assert r["finished"] == "true", r
+        assert float(r["max_overlap_ratio"]) < 0.25
+        assert abs(float(r["energy_residual_rel"])) < 0.05, r
+    stiff = [r for r in rows if r["group"] == "stiffness"]
+    assert float(stiff[0]["spread_across_stiffness"]) < 0.01
+    rest = next(r for r in rows if r["group"] == "rest")
+    assert float(rest["rest_drift_over_a"]) < 1e-4
+    small = next(r for r in rows if r["group"] == "small_grain")
+    assert abs(float(small["rel_diff_reference"])) < 1e-3  # scale-free: a = 5e-4 m as a = 1e-3 m
+    assert "finished" in (out / "summary.md").read_text()
