@@ -2,7 +2,7 @@
 #
 #   snakemake --profile profiles/default                      # the default study (make study)
 #   snakemake --profile profiles/default --configfile config/smoke.yaml   # one reduced case
-#   snakemake --profile profiles/slurm                        # the same on a Slurm cluster
+#   snakemake --workflow-profile profiles/slurm               # the same on a Slurm cluster
 #   snakemake --report results/report.html                    # HTML report of the figures
 #
 # The config is validated against config/schema.yaml (and its model/dem sections by

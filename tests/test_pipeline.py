@@ -60,7 +60,7 @@ def test_dry_run_default_study(tmp_path):
 
 def test_dry_run_slurm_profile_plans_the_jobs(tmp_path):
     wf = workflow_copy(tmp_path)
-    p = snakemake(wf, "-n", "--profile", "profiles/slurm", "--configfile", "config/smoke.yaml")
+    p = snakemake(wf, "-n", "--workflow-profile", "profiles/slurm", "--configfile", "config/smoke.yaml")
     assert p.returncode == 0, p.stderr + p.stdout
     text = p.stdout + p.stderr
     assert planned(p.stdout, "dem_case") == 1
