@@ -1,9 +1,7 @@
 # DEM error against run time (issue 5): every cost/accuracy knob over a range, against the
 # analytic rolling threshold or an extrapolated finest clump. `snakemake convergence`.
-# The YADE part runs under Debian's python3 (library mode), its worker processes one core each.
-import os
-
-YADE_PYTHON = os.environ.get("SHIELDS_YADE_PYTHON", "/usr/bin/python3")
+# The YADE part re-executes itself under Debian's python3 (library mode; SHIELDS_YADE_PYTHON
+# overrides it), its worker processes one core each.
 
 
 rule convergence_runs:
@@ -23,10 +21,10 @@ rule convergence_runs:
         mem_mb=1600,
     threads: 2
     params:
-        yade_python=YADE_PYTHON,
+        python=PYTHON,
         configs=CONFIG_ARGS,
     shell:
-        "OMP_NUM_THREADS=1 {params.yade_python} yade_scripts/convergence.py run {params.configs} "
+        "OMP_NUM_THREADS=1 {params.python} yade_scripts/convergence.py run {params.configs} "
         "--out {output} --jobs {threads} > {log} 2>&1"
 
 

@@ -1,7 +1,7 @@
 # DEM stability on stiff and extreme cases (issue 5): stiffness 0.01x to 1000x, the flattest and
 # most inclined grains, the smallest grain, extreme Re*, a grain at rest for a long time; each
 # with its status, overlap, drift and energy balance. `snakemake stability`.
-# YADE_PYTHON comes from rules/convergence.smk (included first).
+# The YADE part re-executes itself under Debian's python3 (SHIELDS_YADE_PYTHON overrides it).
 
 
 rule stability_runs:
@@ -21,10 +21,10 @@ rule stability_runs:
         mem_mb=1600,
     threads: 2
     params:
-        yade_python=YADE_PYTHON,
+        python=PYTHON,
         configs=CONFIG_ARGS,
     shell:
-        "OMP_NUM_THREADS=1 {params.yade_python} yade_scripts/stability.py run {params.configs} "
+        "OMP_NUM_THREADS=1 {params.python} yade_scripts/stability.py run {params.configs} "
         "--out {output} --jobs {threads} > {log} 2>&1"
 
 

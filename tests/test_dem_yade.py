@@ -18,6 +18,7 @@ import pytest
 from analytic.geometry import resting_geometry
 from analytic.options import ModelOptions
 from analytic.thresholds import shields_thresholds
+from yade_scripts.settings import DemSettings
 
 ROOT = Path(__file__).resolve().parents[1]
 PY = "/usr/bin/python3"
@@ -83,7 +84,7 @@ def test_clump_has_spheroid_mass_and_inertia_on_ordered_axes(f, alpha):
     assert t["ang_vel_z"] == pytest.approx(t["torque"] * t["steps"] * t["dt"] / i_minor, rel=1e-9)
     # envelope: tip members carry the end curvature b^2/a, the middle one the semi-axis b
     radii = [m["radius"] for m in r["members"]]
-    assert len(radii) == 41
+    assert len(radii) == DemSettings().n_spheres
     assert min(radii) == pytest.approx(a * f * f, rel=1e-12) and max(radii) == pytest.approx(a * f, rel=1e-12)
 
 

@@ -60,7 +60,7 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from yade_scripts.studies import load_configs, read_jsonl, run_jobs, write_jsonl  # noqa: E402
+from yade_scripts.studies import load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
 
 DEFAULTS = {  # the production study (config/config.yaml's `convergence:` section says the same)
     "re_star": 1.0,
@@ -332,7 +332,7 @@ def write_outputs(config, records, out_dir):
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             seen.setdefault(lab, h)
-    fig.legend(seen.values(), seen.keys(), loc="lower center", ncol=min(8, len(seen)), fontsize=8, frameon=False)
+    fig.legend(seen.values(), seen.keys(), loc="lower center", ncol=max(1, min(8, len(seen))), fontsize=8, frameon=False)
     fig.suptitle(f"DEM error against run time at Re* = {sec['re_star']:g} (square: knee; grey band: reference "
                  f"uncertainty; dashed: 1 %; errors below {floor:g} drawn at {floor:g})", fontsize=10)
     fig.tight_layout(rect=(0, 0.05, 1, 0.96))
@@ -402,6 +402,7 @@ def main(argv=None):
             print(j["id"], j["dem"])
         return 0
     if args.command == "run":
+        reexec_under_yade_python()
         jobs = jobs_of(config)
         records = run_jobs(jobs, config, n_workers=max(1, args.jobs))
         write_jsonl(args.out, records)

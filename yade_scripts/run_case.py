@@ -123,8 +123,10 @@ def main(argv=None):
     except Exception as exc:  # noqa: BLE001 - the JSON is always written
         res = {"status": "failed", "reason": f"{type(exc).__name__}: {exc}", "tau_star_c": None,
                "mode": "none", "f": args.f, "alpha_deg": args.alpha, "re_star": args.re_star}
+    from yade_scripts.studies import clean  # no NaN in the record: a non-finite number is null
+
     with open(args.out, "w", encoding="utf-8") as fh:
-        json.dump(res, fh, indent=1, default=_jsonable)
+        json.dump(clean(res), fh, indent=1, default=_jsonable)
     print(f"{res.get('status')}: tau*_c = {res.get('tau_star_c')} mode {res.get('mode')} "
           f"({res.get('wall_time_s', 0):.2f} s, {res.get('steps')} steps) -> {args.out}", file=sys.stderr)
     return 0

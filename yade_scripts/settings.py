@@ -46,7 +46,8 @@ class DemSettings:
 
     # --- scene ---------------------------------------------------------------------------
     a: float = 1e-3  # major semi-axis [m]; the paper needs a >= 5e-4 m; results are scale-free
-    n_spheres: int = 41  # clump members for f < 1 (odd: one at the centre); 41 and 81 agree
+    n_spheres: int = 81  # clump members for f < 1 (odd: one at the centre); results/convergence: the
+    #                      flat grains are within 0.7 % of the finest clumps at 81, up to 1 % off at 41
     bed: str = "spheres"  # "spheres": fixed spheres of radius R on the cylinder axes (same planar contact)
     #                       "cylinders": yade.gridpfacet cylinders (slower, same result; tested)
     # --- contacts ----------------------------------------------------------------------------

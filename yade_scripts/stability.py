@@ -40,7 +40,7 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from yade_scripts.studies import load_configs, read_jsonl, run_jobs, write_jsonl  # noqa: E402
+from yade_scripts.studies import load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
 
 DEFAULTS = {  # the production study (config/config.yaml's `stability:` section says the same)
     "re_star": 1.0,
@@ -122,6 +122,11 @@ def row_of(rec):
     job = rec["job"]
     status = rec.get("status")
     holds = [h for h in (rec.get("energy_holds") or []) if h]
+    # residual relative to the work of the hold, with a floor of m g a 1e-6 (a hold without
+    # flow has no work: its residual is then compared with the weight lifted by 1e-6 a)
+    floor = (rec.get("mass") or 0.0) * 9.81 * (settings_a(rec)) * 1e-6
+    for h in holds:
+        h["residual_rel"] = h["residual_J"] / max(abs(h["flow_work_J"]), floor, 1e-300)
     worst = max(holds, key=lambda h: abs(h["residual_rel"]), default=None)
     settled = rec.get("settled") or {}
     an = rec.get("analytic") or {}
@@ -149,6 +154,10 @@ def row_of(rec):
         "spread_across_stiffness": None, "steps": rec.get("steps"), "wall_time_s": rec.get("wall_time_s"),
         "_job": job,
     }
+
+
+def settings_a(rec):
+    return float((rec.get("settings") or {}).get("a") or 1e-3)
 
 
 def rows_of(records):
@@ -196,7 +205,8 @@ def summary_md(rows, sec):
              f"- {len(rows)} cases: {n_fin} finished (ok / none), {len(rows) - n_fin} stopped with a named reason.",
              f"- Largest overlap / smallest member radius over all cases: "
              f"{_cell(max((r['max_overlap_ratio'] or 0) for r in rows))} (bound: stops above max_overlap_ratio).",
-             f"- Worst energy residual |work - dE_kin - dE_pot - dE_el - dissipated| / scale: "
+             f"- Worst energy residual |work - dE_kin - dE_pot - dE_el - dissipated| / max(|work|, 1e-6 m g a), "
+             "over the holds of each case: "
              f"{_cell(max((abs(r['energy_residual_rel'] or 0)) for r in rows))}.",
              f"- Largest drift of a grain held at rest: {_cell(max((r['rest_drift_over_a'] or 0) for r in rows))} a "
              "(centre displacement / a + rotation [rad]).", ""]
@@ -252,6 +262,7 @@ def main(argv=None):
             print(j["id"], j["dem"])
         return 0
     if args.command == "run":
+        reexec_under_yade_python()
         write_jsonl(args.out, run_jobs(jobs_of(config), config, n_workers=max(1, args.jobs)))
         return 0
     rows = write_outputs(read_jsonl(args.runs), args.out_dir, config)

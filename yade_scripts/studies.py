@@ -28,7 +28,19 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-__all__ = ["load_configs", "run_jobs", "run_job", "write_jsonl", "read_jsonl"]
+__all__ = ["load_configs", "run_jobs", "run_job", "write_jsonl", "read_jsonl", "reexec_under_yade_python"]
+
+#: The interpreter that can import YADE (Debian's); SHIELDS_YADE_PYTHON overrides it.
+YADE_PYTHON = os.environ.get("SHIELDS_YADE_PYTHON", "/usr/bin/python3")
+
+
+def reexec_under_yade_python():
+    """Replace this process by the same command under YADE's interpreter unless already there
+    (the Snakemake rules call the venv's python, which cannot import yade)."""
+    in_venv = sys.prefix != sys.base_prefix  # a venv of the same interpreter lacks Debian's packages
+    if in_venv or os.path.realpath(sys.executable) != os.path.realpath(YADE_PYTHON):
+        env = dict(os.environ, OMP_NUM_THREADS="1", PYTHONPATH="")
+        os.execve(YADE_PYTHON, [YADE_PYTHON, *sys.argv], env)
 
 #: Keys of a case result not kept in the study records (bulky, or repeated in every record).
 DROP = ("trials", "mode_rule", "model", "traceback")
