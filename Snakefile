@@ -4,6 +4,8 @@
 #   snakemake --profile profiles/default --configfile config/smoke.yaml   # one reduced case
 #   snakemake --workflow-profile profiles/slurm               # the same on a Slurm cluster
 #   snakemake --report results/report.html                    # HTML report of the figures
+#   snakemake convergence                                     # DEM error against run time
+#   snakemake stability                                       # stiff and extreme cases
 #
 # The config is validated against config/schema.yaml (and its model/dem sections by
 # the code that uses them) before any job starts.
@@ -24,6 +26,8 @@ include: "rules/analytic.smk"
 include: "rules/dem.smk"
 include: "rules/merge.smk"
 include: "rules/figures.smk"
+include: "rules/convergence.smk"
+include: "rules/stability.smk"
 
 
 rule all:

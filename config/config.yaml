@@ -28,7 +28,7 @@ model:                       # physics shared by the analytic model and the DEM
 
 dem:                         # DEM numerics (yade_scripts/settings.py documents each)
   a: 1.0e-3                  # major semi-axis [m] (paper: a >= 5e-4 m); results are scale-free
-  n_spheres: 41              # clump members for f < 1 (odd)
+  n_spheres: 81              # clump members for f < 1 (odd); chosen in results/convergence
   bed: spheres               # fixed spheres on the cylinder axes, or "cylinders"
   kn_factor: 1.0e+4          # normal stiffness k_n a / W [-]
   ks_over_kn: 1.0            # tangential / normal stiffness (paper: K_N = K_T)
@@ -63,3 +63,29 @@ diagrams:                    # extended Shields diagrams (paper Figs. 13-16)
   re_star_max: 1500
   points: 300                # analytic curve resolution
   dem_re_star: [0.1, 1, 100, 1000, 1500]
+
+convergence:                 # DEM error against run time (snakemake convergence)
+  re_star: 1
+  cases:                     # reference: analytic (rolling) or clump (finest clumps, extrapolated in N)
+    - {f: 1.0, alpha_deg: 0}
+    - {f: 0.9, alpha_deg: 0}
+    - {f: 0.5, alpha_deg: 0, reference: clump}
+    - {f: 0.5, alpha_deg: 35, reference: clump}
+    - {f: 0.25, alpha_deg: 0, reference: clump}
+    - {f: 0.25, alpha_deg: 35, reference: clump}
+  knobs:
+    n_spheres: [11, 21, 41, 81, 161]
+    dt_safety: [0.05, 0.1, 0.25, 0.5, 1.0]
+    kn_factor: [1.0e+2, 1.0e+3, 1.0e+4, 1.0e+5, 1.0e+6]
+    rel_tol: [3.0e-2, 1.0e-2, 3.0e-3, 1.0e-3, 3.0e-4, 1.0e-4]
+    trial_time: [10, 30, 100, 300]
+    staircase_rel_step: [0.04, 0.02, 0.01]
+  reference: {n_spheres: [81, 161, 321], dem: {rel_tol: 1.0e-4}}
+
+stability:                   # stiff and extreme cases (snakemake stability)
+  re_star: 1
+  stiffness: {shapes: [{f: 0.9, alpha_deg: 15}, {f: 0.5, alpha_deg: 0}], kn_multipliers: [0.01, 0.1, 1, 10, 100, 1000], dem: {rel_tol: 3.0e-3}}
+  extreme_shapes: [{f: 0.25, alpha_deg: 35}, {f: 0.25, alpha_deg: 60}, {f: 0.15, alpha_deg: 35}, {f: 0.15, alpha_deg: 60}]
+  small_grain: {a: 5.0e-4, shapes: [{f: 1.0, alpha_deg: 0}, {f: 0.5, alpha_deg: 15}]}
+  re_star_extremes: {re_star: [0.05, 1500, 5000], shapes: [{f: 1.0, alpha_deg: 0}, {f: 0.5, alpha_deg: 15}]}
+  rest: {shapes: [{f: 0.5, alpha_deg: 25}, {f: 0.25, alpha_deg: 0}], hold_time: 3000}
