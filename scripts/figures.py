@@ -91,7 +91,7 @@ def shields_diagram(study, curves, published, dem, alpha, path):
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_ylim(0.004, 0.6)
-        ax.set_xlim(*study.diagram_re_range)
+        ax.set_xlim(study.diagram_re_range[0] / 1.3, study.diagram_re_range[1] * 1.3)
         ax.set_title(f"f = {shape.f:g} (sphericity {shape.sphericity:.3f}), alpha = {alpha:g} deg"
                      + (f"\n{note}" if note else ""), fontsize=10)
         ax.grid(True, which="both", alpha=0.3)

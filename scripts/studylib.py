@@ -30,7 +30,7 @@ if str(ROOT) not in sys.path:
 from analytic.flow import regime_for  # noqa: E402
 from analytic.options import ModelOptions, OptionError  # noqa: E402
 from analytic.shape import f_from_sphericity, sphericity  # noqa: E402
-from yade_scripts.settings import DemSettings, SettingsError  # noqa: E402
+from yade_scripts.settings import DemSettings, SettingsError, load_configs  # noqa: E402,F401
 
 __all__ = ["Shape", "Case", "Study", "ConfigError", "settings_hash", "load_configs"]
 
@@ -140,22 +140,3 @@ class Study:
         """The ``model`` and ``dem`` sections every case runs with (all fields spelled out)."""
         return {"model": self.model.as_dict(), "dem": self.dem.as_dict()}
 
-
-def load_configs(paths) -> dict:
-    """Read YAML configs; each later file updates the earlier ones (as snakemake --configfile)."""
-    import yaml
-
-    config: dict = {}
-    for path in paths:
-        with open(path) as fh:
-            _deep_update(config, yaml.safe_load(fh) or {})
-    return config
-
-
-def _deep_update(base, new):
-    for k, v in new.items():
-        if isinstance(v, dict) and isinstance(base.get(k), dict):
-            _deep_update(base[k], v)
-        else:
-            base[k] = v
-    return base

@@ -20,7 +20,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-__all__ = ["DemSettings", "SettingsError", "load_config", "PROTOCOLS", "BEDS"]
+__all__ = ["DemSettings", "SettingsError", "load_config", "load_configs", "PROTOCOLS", "BEDS"]
 
 #: Loading protocols: the fast default and the paper's staircase (Section 4).
 PROTOCOLS = ("bisection", "staircase")
@@ -196,3 +196,23 @@ def load_config(path=None, mapping=None):
     model = ModelOptions.from_mapping(mapping.get("model") or {})
     dem = DemSettings.from_mapping(mapping.get("dem") or {})
     return model, dem
+
+
+def load_configs(paths) -> dict:
+    """Read YAML configs; each later file updates the earlier ones (as ``snakemake --configfile``)."""
+    import yaml
+
+    config: dict = {}
+    for path in paths:
+        with open(path, encoding="utf-8") as fh:
+            _deep_update(config, yaml.safe_load(fh) or {})
+    return config
+
+
+def _deep_update(base, new):
+    for k, v in new.items():
+        if isinstance(v, dict) and isinstance(base.get(k), dict):
+            _deep_update(base[k], v)
+        else:
+            base[k] = v
+    return base

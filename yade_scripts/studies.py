@@ -28,6 +28,8 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
+from yade_scripts.settings import load_configs  # noqa: E402  (re-exported for the study scripts)
+
 __all__ = ["load_configs", "run_jobs", "run_job", "write_jsonl", "read_jsonl", "reexec_under_yade_python"]
 
 #: The interpreter that can import YADE (Debian's); SHIELDS_YADE_PYTHON overrides it.
@@ -44,26 +46,6 @@ def reexec_under_yade_python():
 
 #: Keys of a case result not kept in the study records (bulky, or repeated in every record).
 DROP = ("trials", "mode_rule", "model", "traceback")
-
-
-def load_configs(paths):
-    """Read YAML configs; each later one updates the earlier ones (as ``snakemake --configfile``)."""
-    import yaml
-
-    config = {}
-    for path in paths:
-        with open(path, encoding="utf-8") as fh:
-            _deep_update(config, yaml.safe_load(fh) or {})
-    return config
-
-
-def _deep_update(base, new):
-    for k, v in new.items():
-        if isinstance(v, dict) and isinstance(base.get(k), dict):
-            _deep_update(base[k], v)
-        else:
-            base[k] = v
-    return base
 
 
 def run_job(job, config):
