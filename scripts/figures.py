@@ -100,7 +100,7 @@ def shields_diagram(study, curves, published, dem, alpha, path):
         ax.set_xlabel("friction Reynolds number Re*")
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
-    handles, labels = {}, {}
+    handles = {}
     for ax in axes.flat:
         for h, lab in zip(*ax.get_legend_handles_labels()):
             handles.setdefault(lab, h)

@@ -11,15 +11,14 @@ import json
 import math
 import os
 import re
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
 
 from analytic.options import ModelOptions
+from tests.workflow import snakemake, workflow_copy
 from analytic.shape import inertia_minor, volume
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -28,7 +27,6 @@ pytestmark = [
     pytest.mark.yade,
     pytest.mark.skipif(not os.path.exists("/usr/lib/x86_64-linux-gnu/yade-double/py/yade"), reason="no YADE"),
 ]
-WORKFLOW_PARTS = ["Snakefile", "rules", "scripts", "config", "report", "profiles", "analytic", "yade_scripts"]
 
 
 def dt_crit(f, a=1e-3, kn_factor=1e4):
@@ -96,28 +94,6 @@ def test_unstable_time_step_refused_and_automatic_step_below_the_limit(tmp_path)
                          "--hold-tau", 0, "--hold-time", 2, name="stiff.json")
     assert proc.returncode == 0, proc.stderr
     assert res["status"] == "ok" and res["dt"] == pytest.approx(0.5 * dt_crit(0.25, kn_factor=1e7), rel=1e-12)
-
-
-def workflow_copy(tmp_path):
-    for part in WORKFLOW_PARTS:
-        src = ROOT / part
-        if src.is_dir():
-            shutil.copytree(src, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy(src, tmp_path / part)
-    snakefile = tmp_path / "Snakefile"
-    text = snakefile.read_text()
-    for rule in ("convergence", "stability"):  # until the Snakefile includes them
-        if f"rules/{rule}.smk" not in text:
-            text += f'\ninclude: "rules/{rule}.smk"\n'
-    snakefile.write_text(text)
-    return tmp_path
-
-
-def snakemake(cwd, *args, timeout=600):
-    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, env=env)
 
 
 REDUCED = {

@@ -3,8 +3,6 @@
 import json
 import os
 import shutil
-import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -12,26 +10,9 @@ import pandas as pd
 import pytest
 import yaml
 
-ROOT = Path(__file__).resolve().parents[1]
-WORKFLOW_PARTS = ["Snakefile", "rules", "scripts", "config", "report", "profiles", "analytic", "yade_scripts"]
+from tests.workflow import ROOT, snakemake, workflow_copy
+
 YADE = Path("/usr/bin/yade").exists() or Path("/usr/lib/x86_64-linux-gnu/yade-double/py").exists()
-
-
-def workflow_copy(tmp_path):
-    """The workflow in a scratch folder, so tests never touch the repository's results."""
-    for part in WORKFLOW_PARTS:
-        src = ROOT / part
-        if src.is_dir():
-            shutil.copytree(src, tmp_path / part, ignore=shutil.ignore_patterns("__pycache__"))
-        else:
-            shutil.copy(src, tmp_path / part)
-    return tmp_path
-
-
-def snakemake(cwd, *args, timeout=900):
-    env = dict(os.environ, OMP_NUM_THREADS="1", MPLBACKEND="Agg")
-    return subprocess.run([sys.executable, "-m", "snakemake", *args], cwd=cwd, capture_output=True, text=True,
-                          timeout=timeout, env=env)
 
 
 def planned(out, rule):

@@ -60,7 +60,7 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from yade_scripts.studies import load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
+from yade_scripts.studies import fmt_cell as _cell, fmt_pct as _pct, load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
 
 DEFAULTS = {  # the production study (config/config.yaml's `convergence:` section says the same)
     "re_star": 1.0,
@@ -372,19 +372,6 @@ def summary_md(sec, rows, refs, knees):
                                                        f"{r['status']} {r['reason']}" for r in bad), ""]
     return "\n".join(lines)
 
-
-def _pct(x):
-    return "" if x is None else f"{100 * x:+.3f} %"
-
-
-def _cell(x):
-    if x is None:
-        return ""
-    if isinstance(x, float):
-        if not math.isfinite(x):
-            return ""
-        return f"{x:.6g}"
-    return x
 
 
 def main(argv=None):

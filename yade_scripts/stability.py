@@ -40,7 +40,7 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from yade_scripts.studies import load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
+from yade_scripts.studies import fmt_cell as _cell, fmt_pct, load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
 
 DEFAULTS = {  # the production study (config/config.yaml's `stability:` section says the same)
     "re_star": 1.0,
@@ -214,7 +214,7 @@ def summary_md(rows, sec):
         these = sorted((r for r in rows if r["group"] == "stiffness" and r["case"] == case),
                        key=lambda r: r["kn_multiplier"])
         lines.append(f"- Threshold spread across stiffness {these[0]['kn_multiplier']:g}x to "
-                     f"{these[-1]['kn_multiplier']:g}x for {case}: {_pct(these[0]['spread_across_stiffness'])} "
+                     f"{these[-1]['kn_multiplier']:g}x for {case}: {fmt_pct(these[0]['spread_across_stiffness'], signed=False)} "
                      f"((max - min) / median).")
     lines += ["", "| group | case | a [m] | kn x | status | tau*_c | mode | settled alpha | max overlap | drift [a] |"
               " energy residual | wall [s] | reason |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -232,19 +232,6 @@ def summary_md(rows, sec):
     lines.append("")
     return "\n".join(lines)
 
-
-def _pct(x):
-    return "" if x is None else f"{100 * x:.3f} %"
-
-
-def _cell(x):
-    if x is None:
-        return ""
-    if isinstance(x, bool):
-        return str(x).lower()
-    if isinstance(x, float):
-        return f"{x:.6g}" if math.isfinite(x) else ""
-    return x
 
 
 def main(argv=None):

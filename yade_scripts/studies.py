@@ -30,7 +30,7 @@ if _ROOT not in sys.path:
 
 from yade_scripts.settings import load_configs  # noqa: E402  (re-exported for the study scripts)
 
-__all__ = ["load_configs", "run_jobs", "run_job", "write_jsonl", "read_jsonl", "reexec_under_yade_python"]
+__all__ = ["fmt_cell", "fmt_pct", "load_configs", "run_jobs", "run_job", "write_jsonl", "read_jsonl", "reexec_under_yade_python"]
 
 #: The interpreter that can import YADE (Debian's); SHIELDS_YADE_PYTHON overrides it.
 YADE_PYTHON = os.environ.get("SHIELDS_YADE_PYTHON", "/usr/bin/python3")
@@ -153,3 +153,21 @@ def _jsonable(x):
 
 def _fmt(x):
     return "-" if x is None else f"{x:.5g}"
+
+
+def fmt_pct(x, signed=True):
+    """A relative value as per cent for the markdown summaries ('' for None)."""
+    if x is None:
+        return ""
+    return f"{100 * x:+.3f} %" if signed else f"{100 * x:.3f} %"
+
+
+def fmt_cell(x):
+    """A table cell of the markdown summaries: '' for None or a non-finite float, 6 digits."""
+    if x is None:
+        return ""
+    if isinstance(x, bool):
+        return str(x).lower()
+    if isinstance(x, float):
+        return f"{x:.6g}" if math.isfinite(x) else ""
+    return x
