@@ -13,7 +13,7 @@ except ConfigError as exc:
 
 CASES = STUDY.cases()
 # Where the study writes its tables, figures and analytic curves (DEM cases are shared
-# by all studies under results/dem/cases: their names carry the settings hash).
+# by all studies under results/dem/cases: their names carry the settings and code hash).
 OUT = config.get("output_dir", "results")
 # The interpreter running snakemake (the project venv) runs the pipeline scripts too.
 PYTHON = sys.executable

@@ -1,6 +1,6 @@
 # One DEM threshold case per job, one core each: `--cores N` runs N cases at once.
 # Outputs are protected (read-only once written) so a rerun never overwrites a finished
-# case; a case whose settings change gets a new name (settings hash) instead.
+# case; a case whose settings or DEM code change gets a new name (hash) instead.
 
 
 rule dem_case:

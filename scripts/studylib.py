@@ -11,8 +11,9 @@ debugging a step outside Snakemake). A config has the sections
 
 A shape is given by ``f`` or by ``sphericity`` (converted to f and shown as
 both). Each DEM case is named by its (f, alpha, Re*) and a short hash of the
-model and DEM settings it ran with, so a change of settings makes new cases
-instead of overwriting finished ones.
+model and DEM settings it ran with and of the code that computes it, so a
+change of settings or code makes new cases instead of reusing or overwriting
+finished ones.
 """
 
 from __future__ import annotations
@@ -79,9 +80,27 @@ class Case:
         return f"f{self.f:g}_a{self.alpha_deg:g}_re{self.re_star:g}_{self.key}"
 
 
+#: Source files whose content decides a DEM result besides the settings: the physics and the DEM.
+CODE_FILES = ("analytic/*.py", "yade_scripts/dem.py", "yade_scripts/settings.py", "yade_scripts/run_case.py")
+
+
+def code_hash() -> str:
+    """Digest of the code a DEM case runs (``CODE_FILES``), so a code change renames the cases.
+
+    A finished case is then never reused by code that would compute it differently; its
+    file stays where it was (nothing is overwritten).
+    """
+    h = hashlib.sha1()
+    for pattern in CODE_FILES:
+        for path in sorted(ROOT.glob(pattern)):
+            h.update(path.relative_to(ROOT).as_posix().encode())
+            h.update(path.read_bytes())
+    return h.hexdigest()
+
+
 def settings_hash(model: ModelOptions, dem: DemSettings) -> str:
-    """Eight hex digits identifying the model and DEM settings of a case."""
-    blob = json.dumps({"model": model.as_dict(), "dem": dem.as_dict()}, sort_keys=True)
+    """Eight hex digits identifying the model and DEM settings of a case, and the code that runs it."""
+    blob = json.dumps({"model": model.as_dict(), "dem": dem.as_dict(), "code": code_hash()}, sort_keys=True)
     return hashlib.sha1(blob.encode()).hexdigest()[:8]
 
 

@@ -148,4 +148,11 @@ def test_smoke_study_end_to_end_and_resume(tmp_path):
     # a finished case is protected against overwriting
     assert not os.access(kept, os.W_OK) or os.geteuid() == 0
     assert kept.stat().st_mode & 0o222 == 0
+
+    # a changed setting makes new cases (new names) and keeps the finished ones
+    overlay["dem"]["rel_tol"] = 4.0e-3
+    cfg2 = write_config(wf, "smoke3.yaml", overlay)
+    p = snakemake(wf, "-n", "--cores", "2", "--configfile", cfg2)
+    assert planned(p.stdout, "dem_case") == 2 and planned(p.stdout, "merge") == 1, p.stdout
+    assert all(c.exists() for c in cases)
     print(f"smoke study: {first:.1f} s")

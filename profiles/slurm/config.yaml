@@ -52,5 +52,5 @@ slurm-init-seconds-before-status-checks: 20   # first status check 20 s after a 
 latency-wait: 60                # shared file systems may show a job's outputs late
 keep-going: true                # a failed job does not stop the others; finished cases stay
 rerun-incomplete: true          # a case interrupted mid-run is redone, and only it
-rerun-triggers: mtime           # as locally: finished cases are never redone or overwritten
+rerun-triggers: [mtime, input]  # as locally: finished cases are never redone or overwritten
 printshellcmds: true            # the shell command of each job in the log
