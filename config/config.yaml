@@ -73,13 +73,13 @@ convergence:                 # DEM error against run time (snakemake convergence
     - {f: 0.5, alpha_deg: 35, reference: clump}
     - {f: 0.25, alpha_deg: 0, reference: clump}
     - {f: 0.25, alpha_deg: 35, reference: clump}
-  knobs:
-    n_spheres: [11, 21, 41, 81, 161]
-    dt_safety: [0.05, 0.1, 0.25, 0.5, 1.0]
-    kn_factor: [1.0e+2, 1.0e+3, 1.0e+4, 1.0e+5, 1.0e+6]
-    rel_tol: [3.0e-2, 1.0e-2, 3.0e-3, 1.0e-3, 3.0e-4, 1.0e-4]
-    trial_time: [10, 30, 100, 300]
-    staircase_rel_step: [0.04, 0.02, 0.01]
+  knobs:                     # a list, so an overlay that lists knobs replaces all of them
+    - n_spheres: [11, 21, 41, 81, 161]
+    - dt_safety: [0.05, 0.1, 0.25, 0.5, 1.0]
+    - kn_factor: [1.0e+2, 1.0e+3, 1.0e+4, 1.0e+5, 1.0e+6]
+    - rel_tol: [3.0e-2, 1.0e-2, 3.0e-3, 1.0e-3, 3.0e-4, 1.0e-4]
+    - trial_time: [10, 30, 100, 300]
+    - staircase_rel_step: [0.04, 0.02, 0.01]
   reference: {n_spheres: [81, 161, 321], dem: {rel_tol: 1.0e-4}}
 
 stability:                   # stiff and extreme cases (snakemake stability)

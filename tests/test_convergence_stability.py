@@ -102,7 +102,7 @@ REDUCED = {
     "convergence": {
         "re_star": 1,
         "cases": [{"f": 0.5, "alpha_deg": 0}],
-        "knobs": {"n_spheres": [5, 11, 21], "rel_tol": [1.0e-2]},
+        "knobs": [{"n_spheres": [5, 11, 21]}, {"rel_tol": [1.0e-2]}],
         "reference": {"n_spheres": [41, 81, 161], "dem": {"rel_tol": 1.0e-3}},
     },
     "stability": {

@@ -18,13 +18,13 @@ Config (``convergence:`` section; every key optional, defaults below)::
         - {f: 1.0, alpha_deg: 0}        # auto: analytic where the analytic mode is rolling
         - {f: 0.9, alpha_deg: 0}
         - {f: 0.5, alpha_deg: 0}
-      knobs:                            # dem setting -> values (the config's dem value is added)
-        n_spheres: [11, 21, 41, 81]     # clumps only (a sphere has one member)
-        dt_safety: [0.1, 0.25, 0.5, 1.0]
-        kn_factor: [1.0e+3, 1.0e+4, 1.0e+5]
-        rel_tol: [1.0e-2, 1.0e-3, 1.0e-4]
-        trial_time: [30, 100, 300]
-        staircase_rel_step: [0.03, 0.01]  # protocol "staircase" with this step
+      knobs:                            # dem setting -> values (the config's dem value is added);
+        - n_spheres: [11, 21, 41, 81]   # a list, so an overlay's knobs replace all of the default's
+        - dt_safety: [0.1, 0.25, 0.5, 1.0]   # (n_spheres: clumps only, a sphere has one member)
+        - kn_factor: [1.0e+3, 1.0e+4, 1.0e+5]
+        - rel_tol: [1.0e-2, 1.0e-3, 1.0e-4]
+        - trial_time: [30, 100, 300]
+        - staircase_rel_step: [0.03, 0.01]  # protocol "staircase" with this step
       reference:                        # the clump reference: finest clumps, extrapolated in N
         n_spheres: [81, 161, 321]
         dem: {rel_tol: 1.0e-4}          # settings of the reference runs
@@ -60,23 +60,8 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from yade_scripts.studies import fmt_cell as _cell, fmt_pct as _pct, load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
+from yade_scripts.studies import fmt_cell as _cell, fmt_pct as _pct, load_study_config, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
 
-DEFAULTS = {  # the production study (config/config.yaml's `convergence:` section says the same)
-    "re_star": 1.0,
-    "cases": [{"f": 1.0, "alpha_deg": 0.0}, {"f": 0.9, "alpha_deg": 0.0},
-              {"f": 0.5, "alpha_deg": 0.0, "reference": "clump"}, {"f": 0.5, "alpha_deg": 35.0, "reference": "clump"},
-              {"f": 0.25, "alpha_deg": 0.0, "reference": "clump"}, {"f": 0.25, "alpha_deg": 35.0, "reference": "clump"}],
-    "knobs": {
-        "n_spheres": [11, 21, 41, 81, 161],
-        "dt_safety": [0.05, 0.1, 0.25, 0.5, 1.0],
-        "kn_factor": [1e2, 1e3, 1e4, 1e5, 1e6],
-        "rel_tol": [3e-2, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4],
-        "trial_time": [10, 30, 100, 300],
-        "staircase_rel_step": [0.04, 0.02, 0.01],
-    },
-    "reference": {"n_spheres": [81, 161, 321], "dem": {"rel_tol": 1e-4}},
-}
 #: knobs whose cost grows as the value falls (the plot's x axis is wall time anyway)
 KNOBS = ("n_spheres", "dt_safety", "kn_factor", "rel_tol", "trial_time", "staircase_rel_step")
 COLUMNS = ["case", "f", "alpha_deg", "re_star", "knob", "value", "is_default", "status", "tau_star_c", "mode",
@@ -85,21 +70,33 @@ COLUMNS = ["case", "f", "alpha_deg", "re_star", "knob", "value", "is_default", "
 
 
 def settings(config):
-    """The ``convergence`` section with defaults filled in (validated: errors name the key)."""
-    sec = dict(DEFAULTS)
-    sec.update(config.get("convergence") or {})
-    knobs = sec["knobs"] or {}
-    unknown = sorted(set(knobs) - set(KNOBS))
-    if unknown:
-        raise ValueError(f"convergence.knobs: unknown knob(s) {unknown}; allowed: {list(KNOBS)}")
+    """The ``convergence`` section, validated (errors name the key).
+
+    ``knobs`` is a list of one-key mappings (``- n_spheres: [11, 21]``), so an overlay that
+    lists knobs replaces the whole list instead of adding to the default knobs.
+    """
+    sec = dict(config.get("convergence") or {})
+    missing = [k for k in ("re_star", "cases", "knobs", "reference") if k not in sec]
+    if missing:
+        raise ValueError(f"convergence: missing key(s) {missing} (config/config.yaml has them all)")
+    if not isinstance(sec["knobs"], list) or not all(isinstance(k, dict) and len(k) == 1 for k in sec["knobs"]):
+        raise ValueError("convergence.knobs: must be a list of one-key mappings, e.g. '- n_spheres: [11, 21, 41]'")
+    knobs = {}
+    for entry in sec["knobs"]:
+        (name, values), = entry.items()
+        if name not in KNOBS:
+            raise ValueError(f"convergence.knobs: unknown knob {name!r}; allowed: {list(KNOBS)}")
+        if name in knobs:
+            raise ValueError(f"convergence.knobs: knob {name!r} listed twice")
+        knobs[name] = values
+    sec["knobs"] = knobs
     for case in sec["cases"]:
         if set(case) - {"f", "alpha_deg", "reference"} or "f" not in case:
             raise ValueError(f"convergence.cases: entry {case!r} needs f, optionally alpha_deg and reference")
         if case.get("reference", "auto") not in ("auto", "analytic", "clump"):
             raise ValueError(f"convergence.cases: reference {case['reference']!r} is not auto, analytic or clump")
-    ref = dict(DEFAULTS["reference"])
-    ref.update(sec.get("reference") or {})
-    sec["reference"] = ref
+    if "n_spheres" not in (sec["reference"] or {}):
+        raise ValueError("convergence.reference: needs n_spheres (the clump resolutions of the reference)")
     return sec
 
 
@@ -383,7 +380,7 @@ def main(argv=None):
     p.add_argument("--out-dir", help="table: folder of the CSV, PNG and summary")
     p.add_argument("--jobs", type=int, default=1, help="run: worker processes (one core each)")
     args = p.parse_args(argv)
-    config = load_configs(args.config or [os.path.join(_ROOT, "config", "config.yaml")])
+    config = load_study_config(args.config)
     if args.command == "jobs":
         for j in jobs_of(config):
             print(j["id"], j["dem"])

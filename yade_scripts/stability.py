@@ -15,7 +15,8 @@ elastic and dissipated energy, worst hold), and, for the stiffness series, the
 spread of the threshold across stiffness. ``report`` writes ``report.csv`` and
 ``summary.md``; no NaN is ever written (missing values are empty cells).
 
-Config (``stability:`` section; every key optional, defaults in DEFAULTS)::
+Config (``stability:`` section; config/config.yaml holds the defaults, an overlay changes
+some of them)::
 
     stability:
       re_star: 1
@@ -40,23 +41,10 @@ _ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 if _ROOT not in sys.path:
     sys.path.insert(0, _ROOT)
 
-from yade_scripts.studies import fmt_cell as _cell, fmt_pct, load_configs, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
+from yade_scripts.studies import fmt_cell as _cell, fmt_pct, load_study_config, read_jsonl, reexec_under_yade_python, run_jobs, write_jsonl  # noqa: E402,E501
 
-DEFAULTS = {  # the production study (config/config.yaml's `stability:` section says the same)
-    "re_star": 1.0,
-    "stiffness": {
-        "shapes": [{"f": 0.9, "alpha_deg": 15.0}, {"f": 0.5, "alpha_deg": 0.0}],
-        "kn_multipliers": [0.01, 0.1, 1.0, 10.0, 100.0, 1000.0],
-        "dem": {"rel_tol": 3e-3},  # a shorter search: the stiff end costs sqrt(1000) = 32x the steps
-    },
-    "extreme_shapes": [{"f": 0.25, "alpha_deg": 35.0}, {"f": 0.25, "alpha_deg": 60.0},
-                       {"f": 0.15, "alpha_deg": 35.0}, {"f": 0.15, "alpha_deg": 60.0}],
-    "small_grain": {"a": 5e-4, "shapes": [{"f": 1.0, "alpha_deg": 0.0}, {"f": 0.5, "alpha_deg": 15.0}]},
-    "re_star_extremes": {"re_star": [0.05, 1500.0, 5000.0],
-                         "shapes": [{"f": 1.0, "alpha_deg": 0.0}, {"f": 0.5, "alpha_deg": 15.0}]},
-    "rest": {"shapes": [{"f": 0.5, "alpha_deg": 25.0}, {"f": 0.25, "alpha_deg": 0.0}], "hold_time": 3000.0},
-}
-SECTIONS = tuple(DEFAULTS)
+#: Groups of the ``stability:`` section (all in config/config.yaml, the defaults).
+SECTIONS = ("re_star", "stiffness", "extreme_shapes", "small_grain", "re_star_extremes", "rest")
 COLUMNS = ["group", "case", "f", "alpha_deg", "re_star", "a", "kn_factor", "kn_multiplier", "dt", "dt_crit",
            "finished", "status", "reason", "failure_step", "tau_star_c", "mode", "analytic_tau_star_c",
            "reference_tau_star_c", "rel_diff_reference", "rests_analytically", "settled_alpha_deg",
@@ -65,16 +53,14 @@ COLUMNS = ["group", "case", "f", "alpha_deg", "re_star", "a", "kn_factor", "kn_m
 
 
 def settings(config):
-    sec = {k: (dict(v) if isinstance(v, dict) else v) for k, v in DEFAULTS.items()}
-    user = config.get("stability") or {}
-    unknown = sorted(set(user) - set(SECTIONS))
+    """The ``stability`` section, validated (unknown or missing groups are named)."""
+    sec = dict(config.get("stability") or {})
+    unknown = sorted(set(sec) - set(SECTIONS))
     if unknown:
         raise ValueError(f"stability: unknown key(s) {unknown}; allowed: {list(SECTIONS)}")
-    for k, v in user.items():
-        if isinstance(sec[k], dict) and isinstance(v, dict):
-            sec[k].update(v)
-        else:
-            sec[k] = v
+    missing = [k for k in SECTIONS if k not in sec]
+    if missing:
+        raise ValueError(f"stability: missing key(s) {missing} (config/config.yaml has them all)")
     return sec
 
 
@@ -243,7 +229,7 @@ def main(argv=None):
     p.add_argument("--out-dir", help="report: folder of report.csv and summary.md")
     p.add_argument("--jobs", type=int, default=1)
     args = p.parse_args(argv)
-    config = load_configs(args.config or [os.path.join(_ROOT, "config", "config.yaml")])
+    config = load_study_config(args.config)
     if args.command == "jobs":
         for j in jobs_of(config):
             print(j["id"], j["dem"])

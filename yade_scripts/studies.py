@@ -30,7 +30,7 @@ if _ROOT not in sys.path:
 
 from yade_scripts.settings import load_configs  # noqa: E402  (re-exported for the study scripts)
 
-__all__ = ["fmt_cell", "fmt_pct", "load_configs", "run_jobs", "run_job", "write_jsonl", "read_jsonl", "reexec_under_yade_python"]
+__all__ = ["fmt_cell", "fmt_pct", "load_configs", "load_study_config", "DEFAULT_CONFIG", "run_jobs", "run_job", "write_jsonl", "read_jsonl", "reexec_under_yade_python"]
 
 #: The interpreter that can import YADE (Debian's); SHIELDS_YADE_PYTHON overrides it.
 YADE_PYTHON = os.environ.get("SHIELDS_YADE_PYTHON", "/usr/bin/python3")
@@ -171,3 +171,14 @@ def fmt_cell(x):
     if isinstance(x, float):
         return f"{x:.6g}" if math.isfinite(x) else ""
     return x
+
+
+#: The shipped study; its sections are the defaults of every study script (as in the pipeline,
+#: which always reads it first and then the user's overlays).
+DEFAULT_CONFIG = os.path.join(_ROOT, "config", "config.yaml")
+
+
+def load_study_config(paths):
+    """config/config.yaml, then each of ``paths`` over it (a repeat of the default is skipped)."""
+    extra = [p for p in paths if os.path.realpath(p) != os.path.realpath(DEFAULT_CONFIG)]
+    return load_configs([DEFAULT_CONFIG, *extra])
