@@ -372,6 +372,7 @@ $defs:
       settle_cycles: {type: integer, minimum: 1, maximum: 20}
       protocol: {enum: [bisection, staircase]}
       ramp_time: {type: number, minimum: 0, maximum: 1000}
+      ramp_shape: {enum: [linear, geometric]}
       rel_tol: {type: number, minimum: 1.0e-5, maximum: 0.1}
       tau_start_factor: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
       tau_cap_factor: {type: number, exclusiveMinimum: 1, maximum: 100}

@@ -44,6 +44,36 @@ def test_the_bisection_finds_the_trapped_threshold_whatever_its_first_bracket(br
     assert r["tau_star_hi"] / r["tau_star_lo"] - 1.0 <= REL_TOL
 
 
+@pytest.mark.parametrize("bracket", [None, (0.2, 0.2 * 1.001), (5.0, 5.0 * 1.001)])
+def test_the_geometric_ramp_finds_the_same_threshold_whatever_its_first_bracket(bracket):
+    """ramp_shape geometric: the rate of the linear ramp up to the scale, then the same relative rate; the
+    trials still share one history, so TRAPPED's 1.5 is found from brackets 25 times apart (the same tolerance
+    as the linear ramp's test)."""
+    first = None if bracket is None else tuple(b * SCALE for b in bracket)
+    r = fake_run(TRAPPED, first_bracket=first, dem=DemSettings(ramp_shape="geometric"))
+    assert r["status"] == "ok" and r["mode"] == "S"
+    assert r["tau_star_c"] / SCALE == pytest.approx(1.5, rel=REL_TOL + 2e-4)
+
+
+def test_the_geometric_ramp_reaches_a_high_threshold_and_the_cap_in_fewer_steps():
+    """A resistance 12 times the first guess is found within rel_tol by both ramps; one of 30, above the cap of
+    20 guesses, is none for both, and the geometric ramp gets there in 1 + ln 20 = 4.0 ramp_times instead of 20
+    (measured on the toy: 0.31 of the linear ramp's steps to the cap, 0.26 of its open ramp to 12)."""
+    dem = DemSettings(tau_cap_factor=20.0)
+    runs = {}
+    for height in (12.0, 30.0):
+        land = FakeLandscape(segments=(Segment(0.0, 0.3, height),), y_over_a=3.0)
+        runs[height] = [fake_run(land, dem=dataclasses.replace(dem, ramp_shape=s)) for s in ("linear", "geometric")]
+    for r in runs[12.0]:
+        assert r["status"] == "ok"
+        assert r["tau_star_c"] / SCALE == pytest.approx(12.0, rel=REL_TOL + 2e-4)
+    open_ramps = [max(t["steps"] for t in r["trials"]) for r in runs[12.0]]
+    assert open_ramps[1] < 0.35 * open_ramps[0]
+    lin, geo = runs[30.0]
+    assert lin["status"] == geo["status"] == "none"
+    assert geo["steps"] < 0.35 * lin["steps"]
+
+
 def test_a_move_into_a_new_rest_is_not_motion():
     """Held at 1.2 (past the pocket's 1.1, below the ramp's top 1.5) the toy slides into a new rest where
     the resistance equals its load: the trial ends at rest, a trapped move, far from where it started."""

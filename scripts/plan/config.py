@@ -265,7 +265,13 @@ RUN_ONLY = ("case_store", "worker")
 def _resolved_text(cfg) -> str:
     import yaml
 
-    return yaml.safe_dump({k: v for k, v in cfg.items() if k not in RUN_ONLY}, sort_keys=True)
+    from scripts.plan.naming import LATER_DEM_DEFAULTS
+
+    out = {k: v for k, v in cfg.items() if k not in RUN_ONLY}
+    dem = out.get("dem")
+    if isinstance(dem, dict):  # a DEM setting added later, at the value every earlier run had: as before it
+        out["dem"] = {k: v for k, v in dem.items() if not (k in LATER_DEM_DEFAULTS and v == LATER_DEM_DEFAULTS[k])}
+    return yaml.safe_dump(out, sort_keys=True)
 
 
 def resolved_path(cfg, out_dir) -> Path:

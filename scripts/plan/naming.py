@@ -24,13 +24,16 @@ from dataclasses import dataclass
 
 from yade_scripts.engine.settings import NUMERICS_VERSION
 
-__all__ = ["Case", "settings_hash", "DEFAULT_PERTURBATION", "UNNAMED_DEM_FIELDS"]
+__all__ = ["Case", "settings_hash", "DEFAULT_PERTURBATION", "UNNAMED_DEM_FIELDS", "LATER_DEM_DEFAULTS"]
 
 #: A replica's perturbation sizes (position [a], angle [deg]) unless the config sets others.
 DEFAULT_PERTURBATION = (1e-4, 0.01)
 
 #: DEM settings that change no number (how often a running case prints a line): not in the key.
 UNNAMED_DEM_FIELDS = ("progress_every",)
+#: DEM settings added after the numerics version was last raised, with the value every case had before them:
+#: left out of the key at that value (so adding a setting renames no case), in it at any other.
+LATER_DEM_DEFAULTS = {"ramp_shape": "linear"}
 
 
 def settings_hash(model, dem, numerics_version=None) -> str:
@@ -50,9 +53,13 @@ def settings_hash(model, dem, numerics_version=None) -> str:
     False
     >>> k == settings_hash(ModelOptions(), DemSettings(), numerics_version=NUMERICS_VERSION + 1)
     False
+    >>> k == settings_hash(ModelOptions(), DemSettings(ramp_shape="linear")), k == settings_hash(
+    ...     ModelOptions(), DemSettings(ramp_shape="geometric"))
+    (True, False)
     """
     version = NUMERICS_VERSION if numerics_version is None else int(numerics_version)
-    dem_d = {k: v for k, v in dem.as_dict().items() if k not in UNNAMED_DEM_FIELDS}
+    dem_d = {k: v for k, v in dem.as_dict().items()
+             if k not in UNNAMED_DEM_FIELDS and not (k in LATER_DEM_DEFAULTS and v == LATER_DEM_DEFAULTS[k])}
     blob = json.dumps({"model": model.as_dict(), "dem": dem_d, "numerics_version": version}, sort_keys=True)
     return hashlib.sha1(blob.encode()).hexdigest()[:8]
 

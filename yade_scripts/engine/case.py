@@ -36,7 +36,7 @@ __all__ = ["CaseSpec", "CaseRun", "check", "run", "KINDS", "AnalyticReference", 
 PROTOCOL_ONLY_DEM = ("protocol", "passage", "rel_tol", "tau_start_factor", "tau_cap_factor", "bracket_rel", "bracket_growth",
                      "trial_time", "rest_speed", "rest_window", "trap_distance", "staircase_rel_step",
                      "staircase_hold", "mode_window", "progress_every", "flow_refresh", "rotation_tolerance_deg",
-                     "ramp_time", "chunk_time", "chunk_path")
+                     "ramp_time", "ramp_shape", "chunk_time", "chunk_path")
 FLOW_ONLY_MODEL = ("nu", "profile", "regime", "xi", "y0_over_2r", "kappa", "log_datum", "velocity_average",
                    "drag_correction", "blend_exponent", "lift", "laminar_lift", "sphericity_axes",
                    "relative_velocity", "quadrature_nodes")
@@ -527,9 +527,24 @@ class CaseRun:
             if values:
                 scale = guess = values[0]
                 cap = dem.tau_cap_factor * max(*values, ref.sphere_tau)
+        if self.inplace is not None and not self.flow_reaches(cap):
+            from .protocols import finish
+
+            return finish(dr, "no-flow", f"the flow exerts no force on the grain in its pocket even at the cap tau* = "
+                          f"{cap:.4g}: all of it is below the profile's start or in the shelter, so it cannot move "
+                          "at any load (every other grain is fixed)")
         if dem.protocol == "bisection":
             return bisection(dr, self.flow, dem, scale, guess, cap, self.history, first=spec.first_bracket)
         return staircase(dr, self.flow, dem, scale, cap, self.history)
+
+    def flow_reaches(self, tau_star):
+        """Whether the flow at tau* exerts any force (drag or lift) on the grain at rest where it settled. A grain
+        in place with none cannot move at any load: its drag and lift scale with the load, every other body is
+        fixed, and at rest gravity alone holds it (the shelter level stays where it is)."""
+        dr = self.driver
+        st = self.engine.state()
+        fx, fy, fz = dr.step_forces(self.flow.u_star_of(tau_star))(st.pos[1], dr.axis(st), (0.0, 0.0, 0.0))
+        return bool(fx or fy or fz)
 
     def pocket_reference(self):
         """On a bed of spheres, the analytic threshold of the pocket the grain settled in: rolling over its

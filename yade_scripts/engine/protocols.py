@@ -21,7 +21,10 @@ grain that is trapped on its way gains momentum in its first move that depends o
 history; its outcome then alternates between rest and passage over a band of loads a few per cent
 wide (measured: f = 0.5 at 0 deg, Re* = 1). With one slow rate (5 sqrt(a/g) to the scale, slow
 against the grain's response, sqrt(a/g)) every trial repeats the same quasi-static history up to its
-load, and the outcome is monotone in the load.
+load, and the outcome is monotone in the load. ``ramp_shape: geometric`` keeps that rate up to the scale and
+then the same relative rate (the load grows by itself per ``ramp_time``): a grain whose threshold is many
+times the scale (a sheltered grain of a natural bed) is reached in ``ramp_time (1 + ln(tau / scale))``
+instead of ``ramp_time tau / scale``, and the load still changes by the same fraction per sqrt(a/g).
 
 **The threshold** (``protocol: bisection``) is the smallest load whose trial does not end at rest.
 Every trial is defined from the same saved state, so its outcome depends on its load alone, not on
@@ -93,6 +96,9 @@ class Trial:
         self.rate = float(rate)
         self.grid = int(grid)
         self.load = 0.0 if self.rate > 0.0 else self.tau  # the load of the current grid interval
+        # ramp_shape geometric: above the scale (rate = scale x rel) the load grows by itself per ramp_time
+        self.rel = (driver.dt / (dem.ramp_time * driver.t_g)
+                    if self.rate > 0.0 and dem.ramp_shape == "geometric" and dem.ramp_time > 0.0 else 0.0)
         self.v_still = still_speed(dem, driver.a, flow.options.g)
         self.stop_at_rest = stop_at_rest
         self.s = 0  # steps since the rest state
@@ -161,7 +167,7 @@ class Trial:
                             self.stops += 1
                             self.frozen_now = False
                         self.still_load = self.load  # the last load at which the grain was still
-                        self.load = min(self.tau, self.load + self.rate * g)
+                        self.load = min(self.tau, self.load + max(self.rate, self.load * self.rel) * g)
                     else:
                         self.frozen += 1
                         self.frozen_now = True

@@ -128,6 +128,14 @@ class DemSettings:
                                   "one quasi-static history up to its load, so the outcome is monotone in the load "
                                   "(tested: brackets 25 times apart agree within 2 rel_tol; a ramp of 1 does not); "
                                   "0: at once")
+    ramp_shape: str = option("linear", kind="choice", choices=("linear", "geometric"),
+                             doc="linear: the load rises by the analytic minimum per ramp_time all the way; "
+                                 "geometric: the same rate up to the analytic minimum, then the same relative rate "
+                                 "(the load grows by itself per ramp_time), so a grain far above its first guess "
+                                 "(a sheltered grain of a natural bed, up to the cap of tau_cap_factor minima) is "
+                                 "reached in ramp_time (1 + ln(tau / minimum)) instead of ramp_time tau / minimum; "
+                                 "quasi-static all the way, since the load changes by the same fraction per "
+                                 "response time sqrt(a/g) as at the minimum; every trial still shares one history")
     rel_tol: float = option(1e-3, low=1e-5, high=0.1, unit="-",
                             doc="converged when tau_hi / tau_lo - 1 <= rel_tol")
     tau_start_factor: float = option(0.5, low=0.0, high=1.0, low_open=True, high_open=True, unit="-",
