@@ -41,6 +41,10 @@ from scripts.plan import study_of
 from yade_scripts.engine.record import WITH_THRESHOLD, read_jsonl
 
 KEYS = ("f", "re_star", "option")
+#: A grain in place on which the flow exerts no force at any load (all of it below the profile's start or in the
+#: shelter): not a test of the flow's threshold. The exposure rule keeps the surface grains the flow reaches;
+#: these are counted (``n_no_flow``) and left out of the sample, as a grain without a pocket is.
+NO_FLOW = ("no-flow",)
 
 
 def shape_label(f) -> str:
@@ -93,6 +97,20 @@ def realisations(study, batch_files) -> pd.DataFrame:
                      "lift_over_a": n.get("lift_over_a"), "n_trapped": rec.get("n_trapped"), "steps": rec.get("steps"),
                      "wall_time_s": rec.get("total_wall_time_s", rec.get("wall_time_s"))})
     return pd.DataFrame(rows)
+
+
+def with_no_flow(qt, real) -> pd.DataFrame:
+    """The quantile table of the grains the flow reaches, with ``n_planned`` of all the group's grains and
+    ``n_no_flow`` beside it (the grains it does not reach)."""
+    if qt.empty:
+        return qt
+    counts = real.groupby(list(KEYS)).agg(n_all=("status", "size"),
+                                          n_no_flow=("status", lambda x: int(x.isin(NO_FLOW).sum()))).reset_index()
+    qt = qt.merge(counts, on=list(KEYS), how="left")
+    qt["n_planned"] = qt.pop("n_all").astype(int)
+    at = qt.columns.get_loc("n_planned") + 1
+    qt.insert(at, "n_no_flow", qt.pop("n_no_flow").astype(int))
+    return qt
 
 
 def with_options(df, nat) -> pd.DataFrame:
@@ -176,7 +194,10 @@ def summary(study, real, qt, conv, bal, bsum, obs, beds) -> str:
         f"{', '.join(f'{r:g}' for r in nat.re_star)} (u* D50 / nu), with every option set on the same grains: {opts}.",
         "",
         "tau*_c is on the bed's D50 (by mass), as the flume and field data give theirs (`tau_star_grain` in "
-        "realisations.csv is on the grain's own d_eq). Counts: `n_threshold` passed their downstream neighbour below "
+        "realisations.csv is on the grain's own d_eq). Counts: `n_no_flow` of the `n_planned` surface grains are not "
+        "reached by the flow (no drag or lift on them at any load: all of each below the profile's start or in the "
+        "shelter) and are left out of the sample (the exposure rule: the surface grains the flow reaches); of the "
+        "others, `n_threshold` passed their downstream neighbour below "
         "the cap; `n_above_cap` did not (kept in the sample as above the cap: a quantile there reads `> cap`); "
         "`n_no_pocket` could not rest in their pocket in the DEM and `n_failed` failed numerically: neither has a "
         "threshold. A grain that settled into another pocket than its deposited one (`repocketed`) keeps the "
@@ -190,7 +211,7 @@ def summary(study, real, qt, conv, bal, bsum, obs, beds) -> str:
         "",
         "## Quantiles of tau*_c (on D50)",
         "",
-        _md(qt, ["f", "re_star", "option", "shelter", "datum", "n_planned", "n_sample", "n_above_cap", "n_no_pocket", "n_failed", "q05",
+        _md(qt, ["f", "re_star", "option", "shelter", "datum", "n_planned", "n_no_flow", "n_sample", "n_above_cap", "n_no_pocket", "n_failed", "q05",
                  "q25", "q50", "q75", "q95", "q50_lo", "q50_hi", "q95_over_q05", "share_R", "share_S", "share_SC",
                  "share_M"]),
         "",
@@ -251,9 +272,11 @@ def cmd_merge(args):
     out.mkdir(parents=True, exist_ok=True)
     real = realisations(study, args.batches)
     real.to_csv(out / "realisations.csv", index=False, float_format="%.6g")
-    qt = with_options(quantile_table(real, nat.bootstrap, nat.seed, keys=KEYS), nat)
+    reached = real[~real.status.isin(NO_FLOW)]
+    qt = with_no_flow(quantile_table(reached, nat.bootstrap, nat.seed, keys=KEYS), real)
+    qt = with_options(qt, nat)
     qt.to_csv(out / "quantiles.csv", index=False, float_format="%.6g")
-    conv = convergence_table(real, min(1000, nat.bootstrap), nat.seed, keys=KEYS)
+    conv = convergence_table(reached, min(1000, nat.bootstrap), nat.seed, keys=KEYS)
     conv.to_csv(out / "convergence.csv", index=False, float_format="%.6g")
     bal = balance_table(real)
     bal.to_csv(out / "balance.csv", index=False, float_format="%.6g")
@@ -401,7 +424,7 @@ def main(argv=None):
 
 
 __all__ = ["realisations", "balance_table", "balance_summary", "observed_bins", "summary", "main", "ABOVE_CAP",
-           "NO_POCKET", "MODES"]
+           "NO_POCKET", "NO_FLOW", "MODES"]
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -18,10 +18,11 @@ D50 = 2e-3
 CELL = 8.0
 
 
-def pocket_bed(folder, two_downstream=True, drop=0.0):
+def pocket_bed(folder, two_downstream=True, drop=0.0, side=None):
     """Save a sphere (grain 3) on three touching spheres (grains 0-2) in ``folder`` (bed.npz, stats.json,
     surface_grains.csv); the pair of base spheres downstream (or one downstream, ``two_downstream=False``).
-    ``drop`` [r]: the top sphere placed that much lower (into its neighbours: an overlap). Returns the
+    ``drop`` [r]: the top sphere placed that much lower (into its neighbours: an overlap). ``side`` [r]: a fifth
+    sphere (grain 4) beside the top one across the flow, at its height, overlapping it by that much. Returns the
     folder's bed path and the geometry (centres, radius)."""
     r = 0.5 * D50
     rho = 2.0 * r / math.sqrt(3.0)  # base centres from the pocket's axis
@@ -31,7 +32,8 @@ def pocket_bed(folder, two_downstream=True, drop=0.0):
     y0 = 3.0 * r
     base = [(x0 - sign * rho, y0, z0), (x0 + sign * 0.5 * rho, y0, z0 - r), (x0 + sign * 0.5 * rho, y0, z0 + r)]
     top = (x0, y0 + h - drop * r, z0)
-    pos = np.array(base + [top])
+    extra = [] if side is None else [(x0, top[1], z0 + (2.0 - side) * r)]
+    pos = np.array(base + [top] + extra)
     n = len(pos)
     arrays = {"cell": np.array([CELL * D50, CELL * D50]), "d_eq": np.full(n, D50), "f": np.ones(n),
               "a": np.full(n, r), "pos": pos, "quat": np.tile([1.0, 0.0, 0.0, 0.0], (n, 1)),

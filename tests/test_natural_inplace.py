@@ -115,6 +115,21 @@ def test_an_overlapping_grain_is_lifted_clear(tmp_path):
     assert np.linalg.norm(sp.centres - c, axis=1).min() == pytest.approx(2e-3, rel=1e-12)  # touching, no overlap
 
 
+def test_a_neighbour_overlapping_from_the_side_does_not_lift_the_grain(tmp_path):
+    """An overlap whose normal is horizontal (a neighbour beside the grain, 1e-3 r into it) is not cleared by
+    lifting: that would need a lift of sqrt((2r)^2 - (2 - 1e-3)^2 r^2) = 0.045 r and, for a clump member nested
+    between two of its neighbour's, up to a whole a, out of the pocket. The grain keeps its pose; with an
+    overlap from above as well, the lift is the one that clears that."""
+    path, _ = pocket_bed(tmp_path / "side", side=1e-3)
+    sp = prepare(natural_spec({"bed": path, "grain": 3}), 1e-3, 41, 1e-3, 0.25)
+    assert sp.lift == pytest.approx(0.0, abs=1e-15)
+    path, _ = pocket_bed(tmp_path / "both", side=1e-3, drop=0.01)
+    sp = prepare(natural_spec({"bed": path, "grain": 3}), 1e-3, 41, 1e-3, 0.25)
+    c = np.array(sp.centre)
+    base = np.linalg.norm(sp.centres[:3] - c, axis=1)  # the three spheres below it (the scene's first three)
+    assert base.min() == pytest.approx(2e-3, rel=1e-12)  # touching, no overlap
+
+
 @pytest.mark.parametrize("datum", ["mean", "displacement", "crest"])
 def test_the_datum_is_the_profiles_virtual_level(pocket, datum):
     """The scene puts the chosen datum at the profile's virtual level: the velocity over the grain is that of the

@@ -17,7 +17,8 @@ known before the bed is made); the case is named by the bed, the option set, the
     nat_<bed>_<option>_k<pick>_re<Re*>_<key>
 
 ``key``: eight hex digits of the model and DEM settings (the natural section's ``dem`` over the study's),
-the numerics version and the option set's fields, so changed options make new cases. The realisations
+the numerics version, the option set's fields and the in-place scene's version
+(:data:`yade_scripts.natural.inplace.INPLACE_VERSION`), so changed options make new cases. The realisations
 run in batches of ``batch_size`` picks per bed and option set, each at all its Re* (one YADE process
 per batch: a grain's settled state serves all its Re*).
 """
@@ -149,7 +150,10 @@ class NaturalStudy:
             stats = dataclasses.asdict(StatsOptions.from_mapping(study.config.get("natural_bed_stats") or {}))
         except ValueError as exc:
             raise ConfigError(f"invalid config:\n  natural_bed_stats: {exc}") from None
-        self.keys = {name: hashlib.sha1(json.dumps({"base": base, "options": o.as_dict(), "stats": stats},
+        from yade_scripts.natural.inplace import INPLACE_VERSION
+
+        self.keys = {name: hashlib.sha1(json.dumps({"base": base, "options": o.as_dict(), "stats": stats,
+                                                    "inplace_version": INPLACE_VERSION},
                                                    sort_keys=True).encode()).hexdigest()[:8]
                      for name, o in self.options.items()}
         self.output_dir = study.output_dir

@@ -21,8 +21,9 @@ __all__ = ["clean", "RecordTypeError", "write_record", "write_jsonl", "read_json
 #: Every status a record can carry: ok (threshold found), none (no passage below the load cap),
 #: failed (a setting refused or an error), unstable (NaN, thrown off, overlap past the bound),
 #: cannot-rest (the grain finds no rest position), rotated (it rests, at another inclination), no-pocket (a
-#: dropped grain found none), repocketed (a grain tested in place settled into another pocket than its own).
-STATUSES = ("ok", "none", "failed", "unstable", "cannot-rest", "rotated", "no-pocket", "repocketed")
+#: dropped grain found none), repocketed (a grain tested in place settled into another pocket than its own),
+#: no-flow (a grain tested in place on which the flow exerts no force at any load: below the profile or sheltered).
+STATUSES = ("ok", "none", "failed", "unstable", "cannot-rest", "rotated", "no-pocket", "repocketed", "no-flow")
 
 
 class RecordTypeError(TypeError):
@@ -68,7 +69,7 @@ def clean(x, field="record"):
 
 #: The statuses whose record carries a threshold: the grain passed, at the pose asked (ok) or at the one
 #: it settled in (rotated; a grain tested in place: repocketed, in the pocket it settled in). Every other
-#: status has none (none, failed, unstable, cannot-rest, no-pocket).
+#: status has none (none, failed, unstable, cannot-rest, no-pocket, no-flow).
 WITH_THRESHOLD = ("ok", "rotated", "repocketed")
 
 

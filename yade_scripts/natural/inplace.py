@@ -26,7 +26,8 @@ option or a stale bed is refused with its key before any run):
   envelope (the bed's few members leave up to 4-6 % of b inside the spheroid), overlaps its neighbours
   where the sparse one touched them, and must be lifted clear and settle, into a pose near but not at
   the deposited one. Either way the grain is lifted by its deepest overlap (the bed was deposited at a
-  tenth of the engine's stiffness, so even the bed's members overlap by ~a/1e3) and settles under gravity
+  tenth of the engine's stiffness, so even the bed's members overlap by ~a/1e3: only the overlaps whose normal
+  is within 60 deg of the vertical set the lift, see :data:`LIFT_CLEARANCE_MAX`) and settles under gravity
   at the engine's own stiffness (the case's settling); the record says by how much it was lifted and how
   far it moved while it settled.
 - **the scale**: the engine's grain has the major semi-axis ``dem.a``; the bed is scaled by dem.a / a_i
@@ -89,7 +90,13 @@ import numpy as np
 from analytic.validation import check_fields, from_mapping, option
 
 __all__ = ["NaturalOptions", "NaturalError", "InPlaceSpec", "InPlaceScene", "natural_spec", "pick_order",
-           "prepare", "load_bed_data", "DATUM_CHOICES", "SHELTERS", "MEMBERS", "KS_BASES", "AVERAGES", "PICK_LIMIT"]
+           "prepare", "load_bed_data", "INPLACE_VERSION", "LIFT_CLEARANCE_MAX", "DATUM_CHOICES", "SHELTERS", "MEMBERS", "KS_BASES", "AVERAGES", "PICK_LIMIT"]
+
+#: The version of the in-place scene and its statuses, in the key of every natural case (scripts/plan/natural.py):
+#: raised by hand when a change is meant to change their results, so no case of the old scene is reused.
+#: 2: the lift from the overlaps whose normal is within 60 deg of the vertical (LIFT_CLEARANCE_MAX), and the
+#: status no-flow for a grain the flow exerts no force on.
+INPLACE_VERSION = 2
 
 DATUM_CHOICES = ("displacement", "mean", "crest")
 SHELTERS = ("exposed", "none")
@@ -360,6 +367,11 @@ def bed_shape(data):
     return s["shape"], float(s["f"]), float(s["f_sd"])
 
 
+#: A pair of overlapping spheres sets the test grain's lift only if lifting clears it within this many times its
+#: overlap along the normal (a normal within acos(1/2) = 60 deg of the vertical): see :func:`prepare`.
+LIFT_CLEARANCE_MAX = 2.0
+
+
 def prepare(spec: InPlaceSpec, a_engine, n_spheres, r_bed, xi, kappa=0.41) -> InPlaceScene:
     """The scene pieces of the test grain of ``spec`` (see the module): ``a_engine`` the engine's major
     semi-axis [m], ``n_spheres`` its clump members (``members: engine``), ``r_bed`` and ``xi`` the profile's
@@ -430,15 +442,26 @@ def prepare(spec: InPlaceSpec, a_engine, n_spheres, r_bed, xi, kappa=0.41) -> In
     else:
         ms, mr = (np.asarray(v, float) for v in clump_members(float(a_engine), f, int(n_spheres)))
     c0 = to_scene(c_i)[0]
-    # the lift that clears every overlap: member P (radius r) and bed sphere O (radius R) at horizontal distance
-    # h need a height difference of at least sqrt((r + R)^2 - h^2) where h < r + R
+    # the lift that clears the overlaps: member P (radius r) and bed sphere O (radius R) at horizontal distance
+    # h need a height difference of at least sqrt((r + R)^2 - h^2) where h < r + R. A pair whose contact normal
+    # is far from the vertical is not cleared by lifting: its vertical clearance is many times its overlap (a
+    # member of a clump nested in the waist between two members of its neighbour needed lifts of up to 0.95 a,
+    # which threw the grain out of its pocket: it resettled elsewhere, or into an overhanging neighbour). So
+    # only the pairs whose clearance is at most LIFT_CLEARANCE_MAX times their overlap along the normal (the
+    # normal within 60 degrees of the vertical) set the lift; the others keep their overlap, a contact
+    # deflection of the deposit (about a over its kn_factor), which the engine's contact pushes apart. With
+    # members: engine the fuller clump overlaps by up to a few per cent of b: every overlapping pair is cleared.
     pm = c0[None, :] + ms[:, None] * e[None, :]
     dh2 = (pm[:, None, 0] - centres[None, :, 0]) ** 2 + (pm[:, None, 2] - centres[None, :, 2]) ** 2
     reach2 = (mr[:, None] + radii[None, :]) ** 2
     dy = pm[:, None, 1] - centres[None, :, 1]
     need = np.where(dh2 < reach2, np.sqrt(np.clip(reach2 - dh2, 0.0, None)) - dy, -np.inf)
     dist = np.sqrt(dh2 + dy * dy)
-    lift = max(0.0, float(need[dist < np.sqrt(reach2)].max())) if np.any(dist < np.sqrt(reach2)) else 0.0
+    depth = np.sqrt(reach2) - dist  # the overlap along the normal
+    clearable = depth > 0.0
+    if o.members == "bed" or f == 1.0:  # the engine's fuller clump overlaps by more: every pair is cleared
+        clearable &= need <= LIFT_CLEARANCE_MAX * depth
+    lift = max(0.0, float(need[clearable].max())) if np.any(clearable) else 0.0
     centre = (float(c0[0]), float(c0[1] + lift), float(c0[2]))
     # the roughness and the datum
     base = {"d84": float(stats["d84_over_d50"]) * d50_nominal,
