@@ -19,6 +19,14 @@ mean, which is then squared), and ``square`` is the drag the grain-scale models 
 -inf is the exposed-part path with nothing hidden: the whole outline, the part below the profile's
 start at zero velocity. Without a shelter level (every case but a grain tested in place in a natural
 bed) nothing of this runs, and the numbers are those of the whole outline, bit for bit.
+
+Below the crests of a natural bed the profile can be replaced (``sublayer``, heights of the trough and
+the crest in the frame of ``y_centre``): the log law, or the continuous profile, is the spatial mean
+above the roughness layer; in the interfacial sublayer between the crests and the troughs the
+double-averaged velocity is close to linear in height (Nikora et al. 2001, J. Hydraul. Eng. 127(2),
+123-133, doi:10.1061/(ASCE)0733-9429(2001)127:2(123)). With a sublayer the velocity is the profile's
+above the crest, falls linearly from the profile's value at the crest to zero at the trough, and is
+zero below it (:meth:`GrainFlow.profile_velocity_plus`). It acts on the exposed-part path only.
 """
 
 from __future__ import annotations
@@ -163,7 +171,7 @@ class GrainFlow:
     """
 
     def __init__(self, a, f, profile, options: ModelOptions | None = None, shelter_level=None,
-                 exposed_average="area"):
+                 exposed_average="area", sublayer=None):
         check_f(f)
         check_profile(profile)
         self.options = options or ModelOptions()
@@ -194,6 +202,14 @@ class GrainFlow:
             raise OptionError(f"exposed_average = {exposed_average!r} is not one of 'area', 'square'")
         self.shelter_level = None if shelter_level is None else float(shelter_level)
         self.exposed_average = exposed_average
+        if sublayer is not None:
+            if shelter_level is None:
+                raise OptionError("sublayer needs a shelter_level (-inf for none): it acts on the exposed-part path")
+            y_t, y_c = (float(v) for v in sublayer)
+            if not (math.isfinite(y_t) and math.isfinite(y_c) and y_t < y_c):
+                raise OptionError(f"sublayer = {sublayer!r} must be (trough, crest) heights [m] with trough < crest")
+            sublayer = (y_t, y_c)
+        self.sublayer = sublayer
 
     # --- pieces -----------------------------------------------------------------
     def velocity_ratio(self, y_centre, alpha_rad, re_star=None):
@@ -280,6 +296,20 @@ class GrainFlow:
         phi = ellipse_fraction_above(t_s)
         if phi <= 0.0:
             return 0.0, 0.0
+        u, h_c = self._profile_plus(re_star)
+        t_low = max(t_s, (h_c - d_s) / h - 1.0)
+        if t_low >= 1.0:
+            return 0.0, phi
+        t, w = ellipse_rule(self._n, t_low)
+        vel = np.maximum(u(d_s + h * (1.0 + t)), 0.0)
+        if o.velocity_average == "square" or self.exposed_average == "square":
+            return math.sqrt(float(np.dot(w, vel * vel)) / phi), phi
+        return float(np.dot(w, vel)) / phi, phi
+
+    def _profile_plus(self, re_star):
+        """(u(z) / u* as a function of the height z [m] above the virtual level, the height where it starts
+        [m]): the profile of the flow, with the interfacial sublayer below the crest if ``sublayer`` is set."""
+        o = self.options
         scale = re_star / self.d_eq  # heights -> wall units
         if self.profile == "continuous":
             y0_plus = scale * self.y0
@@ -298,14 +328,31 @@ class GrainFlow:
 
             def u(z):
                 return log_law(z - shift, self.y0, o.kappa)
-        t_low = max(t_s, (h_c - d_s) / h - 1.0)
-        if t_low >= 1.0:
-            return 0.0, phi
-        t, w = ellipse_rule(self._n, t_low)
-        vel = np.maximum(u(d_s + h * (1.0 + t)), 0.0)
-        if o.velocity_average == "square" or self.exposed_average == "square":
-            return math.sqrt(float(np.dot(w, vel * vel)) / phi), phi
-        return float(np.dot(w, vel)) / phi, phi
+        if self.sublayer is None:
+            return u, h_c
+        virtual = self.r_bed - 2.0 * o.xi * self.r_bed
+        z_t, z_c = (y - virtual for y in self.sublayer)
+        u_c = max(float(u(np.array([z_c]))[0]) if z_c > h_c else 0.0, 0.0)
+
+        def u_sub(z):
+            z = np.asarray(z, float)
+            above = u(np.maximum(z, z_c))  # evaluated at or above the crest only
+            return np.where(z >= z_c, above, u_c * np.clip((z - z_t) / (z_c - z_t), 0.0, 1.0))
+        return u_sub, min(z_t, h_c)
+
+    def profile_velocity_plus(self, y, re_star):
+        """u / u* at heights ``y`` [m] (the frame of ``y_centre``): the profile the exposed-part path averages
+        (with the interfacial sublayer if set), zero where it has not started. With the trough at y = 0 and
+        the crest at 1.5 mm, linear between them and zero below:
+
+        >>> gf = GrainFlow(1e-3, 1.0, "continuous", shelter_level=-math.inf, sublayer=(0.0, 1.5e-3))
+        >>> u = gf.profile_velocity_plus(np.array([-1.0, 0.25, 0.5, 1.0]) * 1.5e-3, re_star=1000.0)
+        >>> bool(u[0] == 0.0), round(float(u[1] / u[2]), 12), round(float(u[2] / u[3]), 12)
+        (True, 0.5, 0.5)
+        """
+        u, h_c = self._profile_plus(re_star)
+        z = np.asarray(y, float) - (self.r_bed - 2.0 * self.options.xi * self.r_bed)
+        return np.where(z >= h_c, np.maximum(u(z), 0.0), 0.0)
 
     def coefficients(self, re, alpha_rad):
         """C_D and C_L (the lift model of the profile, ``options.lift``) at particle Reynolds number ``re``."""

@@ -406,6 +406,7 @@ $defs:
       exposed_average: {enum: [square, area]}
       members: {enum: [bed, engine]}
       reach: {type: number, minimum: 2, maximum: 10}
+      sublayer: {enum: [none, linear]}
   shape:
     type: object
     additionalProperties: false

@@ -151,6 +151,43 @@ def test_the_datum_is_the_profiles_virtual_level(pocket, datum):
     assert sp.datum_y == pytest.approx(a * (1 - 2 * model.xi))
 
 
+def test_the_interfacial_sublayer_is_linear_from_the_crest_to_the_trough(pocket):
+    """sublayer: linear puts the trough at the mean surface less 2 roughnesses and the crest at the crest datum
+    (both in the scene's frame); the flow's profile is the continuous one above the crest, linear below it to
+    zero at the trough (the doctest of GrainFlow.profile_velocity_plus checks the shape); the pocket's balance
+    falls, since the band between the trough and the profile's start now moves."""
+    import json
+    import os
+
+    from analytic.pocket import rolling_threshold
+    from yade_scripts.natural.inplace import TROUGH_SIGMAS
+
+    path, _ = pocket
+    with open(os.path.join(os.path.dirname(path), "stats.json")) as fh:
+        st = json.load(fh)
+    tau = {}
+    for sub in ("none", "linear"):
+        spec = CaseSpec(1.0, 0.0, 1000.0, natural={"bed": path, "grain": 3, "sublayer": sub})
+        flow, _, _, sp, re_flow = checked(spec)
+        tau[sub] = rolling_threshold(flow, re_flow, sp.deposited_centre, sp.axis, sp.pivot_points)["tau_star_c"]
+        if sub == "none":
+            assert sp.sublayer is None and flow.sublayer is None
+            continue
+        trough = st["y_floor_top_m"] + (st["mean_surface_over_d50"] - TROUGH_SIGMAS * st["roughness_over_d50"]) * D50
+        to_scene = sp.scale  # the scene's y = scale (y_bed - datum) + the virtual level
+        assert sp.sublayer[0] == pytest.approx(to_scene * (trough - st["datums_m"]["displacement"]) + sp.datum_y,
+                                               rel=1e-12)
+        assert sp.sublayer[1] == pytest.approx(to_scene * (st["datums_m"]["crest"] - st["datums_m"]["displacement"])
+                                               + sp.datum_y, rel=1e-12)
+        ys = np.linspace(sp.sublayer[0], sp.sublayer[1], 5)
+        u = flow.profile_velocity_plus(ys, re_flow)
+        assert u[0] == 0.0 and np.allclose(np.diff(u), u[-1] / 4, rtol=1e-9)
+        above = flow.profile_velocity_plus(np.array([sp.sublayer[1] + 1e-4]), re_flow)[0]
+        plain = GrainFlow(flow.a, 1.0, "continuous", flow.options, shelter_level=-math.inf)
+        assert above == pytest.approx(plain.profile_velocity_plus(np.array([sp.sublayer[1] + 1e-4]), re_flow)[0])
+    assert tau["linear"] < tau["none"]
+
+
 def test_the_roughness_sets_y0_and_the_bed_re_star_is_on_d50(pocket):
     """ks = 2 D84 (here D84 = D50 = d) -> y0 = ks / 29.0 (the continuous profile's tie); Re* of the flow is the
     case's times d / D50; ks on the surface roughness instead: the bed's standard deviation of its top."""

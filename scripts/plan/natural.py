@@ -152,7 +152,7 @@ class NaturalStudy:
             raise ConfigError(f"invalid config:\n  natural_bed_stats: {exc}") from None
         from yade_scripts.natural.inplace import INPLACE_VERSION
 
-        self.keys = {name: hashlib.sha1(json.dumps({"base": base, "options": o.as_dict(), "stats": stats,
+        self.keys = {name: hashlib.sha1(json.dumps({"base": base, "options": o.key_dict(), "stats": stats,
                                                     "inplace_version": INPLACE_VERSION},
                                                    sort_keys=True).encode()).hexdigest()[:8]
                      for name, o in self.options.items()}

@@ -103,6 +103,12 @@ SHELTERS = ("exposed", "none")
 MEMBERS = ("bed", "engine")
 KS_BASES = ("d84", "roughness")
 AVERAGES = ("square", "area")
+SUBLAYERS = ("none", "linear")
+#: Options added after the first study, with the behaviour every case had before them (not in case keys there).
+LATER_DEFAULTS = {"sublayer": "none"}
+#: The interfacial sublayer's trough: the mean surface elevation less this many surface roughnesses (standard
+#: deviations of the top surface): for a Gaussian surface, the level 2.3 % of the bed's plan lies below.
+TROUGH_SIGMAS = 2.0
 #: The largest pick index a case may ask for (a bed of 400 x 400 D50 has fewer surface grains).
 PICK_LIMIT = 1_000_000
 
@@ -136,9 +142,19 @@ class NaturalOptions:
                               "engine's n_spheres (lifted clear of its neighbours, then settled)")
     reach: float = option(3.0, low=2.0, high=10.0, unit="D50",
                           doc="the bed grains within this distance of the test grain's centre are kept, fixed")
+    sublayer: str = option("none", kind="choice", choices=SUBLAYERS,
+                           doc="none: the profile down to where it starts (the log law's zero, y0 above the datum); "
+                               "linear: below the bed's crest the interfacial sublayer of Nikora et al. (2001), the "
+                               "velocity linear from the profile's value at the crest to zero at the trough (the mean "
+                               "surface less TROUGH_SIGMAS surface roughnesses), zero below it")
 
     def __post_init__(self):
         check_fields(self, NaturalError)
+
+    def key_dict(self) -> dict:
+        """The fields that name a case: :meth:`as_dict` without an option added later at the value every earlier
+        case had (``LATER_DEFAULTS``), so adding one renames no case."""
+        return {k: v for k, v in self.as_dict().items() if not (k in LATER_DEFAULTS and v == LATER_DEFAULTS[k])}
 
     @classmethod
     def from_mapping(cls, mapping) -> "NaturalOptions":
@@ -318,6 +334,7 @@ class InPlaceScene:
     deposited_centre: tuple  # [m]
     shelter_level: float | None  # [m] (None: no shelter)
     exposed_average: str  # the velocity over the exposed outline (NaturalOptions.exposed_average)
+    sublayer: tuple | None  # (trough, crest) heights in the scene [m] of the interfacial sublayer (None: none)
     exposed_fraction: float  # the statistics' exposed fraction above the datum [-]
     half_extent: float  # the scene's box: |x|, |z| below this [m]
     pivot_points: list  # the statistics' pivot contact points, in the scene [m]
@@ -329,7 +346,7 @@ class InPlaceScene:
         none``: the exposed-part path with nothing hidden, so the part below the profile's start is at zero
         velocity in the same mean) and the mean over the exposed outline."""
         return {"shelter_level": -math.inf if self.shelter_level is None else self.shelter_level,
-                "exposed_average": self.exposed_average}
+                "exposed_average": self.exposed_average, "sublayer": self.sublayer}
 
     def record(self) -> dict:
         """What the case record says of the grain in place (lengths over the engine's a or D50)."""
@@ -341,6 +358,8 @@ class InPlaceScene:
                 "lift_over_a": self.lift / self.bed_meta["a_engine"],
                 "shelter_level_over_a": None if self.shelter_level is None else
                 (self.shelter_level - self.datum_y) / self.bed_meta["a_engine"],
+                "sublayer_over_a": None if self.sublayer is None else
+                [(y - self.datum_y) / self.bed_meta["a_engine"] for y in self.sublayer],
                 "stats": {k: r.get(k) for k in ("pivot_angle_deg", "pivot_angle_x_deg", "support", "n_contacts",
                                                 "visible_fraction", f"protrusion_{self.datum}_over_d",
                                                 f"exposed_fraction_{self.datum}", f"above_fraction_{self.datum}",
@@ -480,6 +499,12 @@ def prepare(spec: InPlaceSpec, a_engine, n_spheres, r_bed, xi, kappa=0.41) -> In
                                "surface_grains.csv")
         p_y = float(vertical_extent_ey(float(a_engine), f, float(e[1])))
         shelter_level = float(c0[1] + ellipse_level_of_fraction(phi) * 0.5 * p_y)
+    sublayer = None
+    if o.sublayer == "linear":  # the interfacial sublayer between the bed's trough and its crest (above the datum)
+        trough = float(stats["mean_surface_over_d50"]) - TROUGH_SIGMAS * float(stats["roughness_over_d50"])
+        trough_abs = float(stats["y_floor_top_m"]) + trough * d50_nominal
+        crest_abs = float(stats["datums_m"]["crest"])
+        sublayer = tuple(float(v) for v in to_scene(np.array([[c_i[0], y, c_i[2]] for y in (trough_abs, crest_abs)]))[:, 1])
     pts = row.get("pivot_points") or []
     pivot = [tuple(float(v) for v in p) for p in to_scene(np.reshape(pts, (-1, 3)))] if len(pts) >= 3 else []
     meta = {"input_hash": bed.meta["input_hash"], "seed": bed.meta.get("seed"), "shape": shape, "f": f_bed,
@@ -489,6 +514,6 @@ def prepare(spec: InPlaceSpec, a_engine, n_spheres, r_bed, xi, kappa=0.41) -> In
         datum_y=y_virtual, datum_over_d50=(datum_abs - float(bed.meta["y_floor_top"])) / d50, ks=ks,
         y0_over_2r=y0_over_2r, centres=centres, radii=radii, owners=owners, member_s=ms, member_r=mr, centre=centre,
         quaternion=(x, y, z, w), axis=tuple(float(v) for v in e), lift=lift,
-        deposited_centre=tuple(float(v) for v in c0), shelter_level=shelter_level,
+        deposited_centre=tuple(float(v) for v in c0), shelter_level=shelter_level, sublayer=sublayer,
         exposed_average=o.exposed_average, exposed_fraction=phi,
         half_extent=s * reach, pivot_points=pivot, row=row, bed_meta=meta)
