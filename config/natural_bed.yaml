@@ -8,7 +8,7 @@
 #
 # 3 shapes x 10 seeds = 30 beds (each deposited once: its name carries the hash of its inputs); on each, the
 # first 40 grains of its pick order (surface grains spread over the surface and over the exposure), each with
-# 3 option sets on the same grains, at Re* = 1 and 1000 (on D50): 7200 DEM cases in 180 batches of 20 grains.
+# 4 option sets on the same grains, at Re* = 1 and 1000 (on D50): 9600 DEM cases in 240 batches of 20 grains.
 # An overlay of config/config.yaml that names the natural section only: the default study does not run.
 output_dir: results/natural_bed
 
@@ -40,6 +40,9 @@ natural:                    # surface grains tested in place (yade_scripts/natur
                             # Smith 1987), the bed's own clump members, reach 3 D50
     - {name: no-shelter, shelter: none}     # the whole outline in the flow: the shelter's effect
     - {name: datum-mean, datum: mean}       # the mean surface elevation as the zero plane: the datum's effect
+    - {name: sublayer, sublayer: linear}    # below the crest the interfacial sublayer of Nikora et al. (2001):
+                                            # the velocity linear from the crest's to zero at the trough (the
+                                            # log law is the mean above the roughness layer, not in it)
   batch_size: 20            # grains per batch (x 2 Re*: 40 cases, one YADE process)
   bootstrap: 2000
   seed: 20261213
