@@ -168,13 +168,23 @@ def block_natural_table():
 
     val = _capped
 
-    lines = ["| f | Re* | options | grains (in the sample) | above the cap | cannot rest / failed | 5 % | median (95 % "
+    beds = pd.read_csv(d / "beds.csv")
+    per = beds.groupby("f").size()
+    grains = q.groupby(["f", "re_star", "option"]).n_planned.first()
+    lines = [f"{len(beds)} beds ({', '.join(f'{n} of f = {f:g}' for f, n in per.sort_index(ascending=False).items())}; "
+             f"{int(beds.n_grains.min())}-{int(beds.n_grains.max())} grains and {int(beds.n_surface.min())}-"
+             f"{int(beds.n_surface.max())} surface grains each, porosity {beds.porosity.min():.3f}-"
+             f"{beds.porosity.max():.3f}), {int(grains.min())}-{int(grains.max())} test grains per shape, Re* and "
+             f"option set; deposit wall time per bed {beds.deposit_wall_s.min() / 60:.1f}-"
+             f"{beds.deposit_wall_s.max() / 60:.1f} min (one core), peak memory {beds.peak_rss_mb.max():.0f} MB.", "",
+             "| f | Re* | options | grains (no flow; in the sample) | above the cap | cannot rest / failed | 5 % | median (95 % "
              "interval) | 95 % | q95/q05 | flume median, q95/q05 | DEM / balance, median (n) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in q.itertuples():
         fb = flume.loc[r.re_star] if r.re_star in flume.index else None
         b = bal[(bal.f == r.f) & (bal.re_star == r.re_star) & (bal.option == r.option)].ratio_measured.dropna()
-        lines.append(f"| {r.f:g} | {r.re_star:g} | {r.option} | {r.n_planned} ({r.n_sample}) | {r.n_above_cap} | "
+        lines.append(f"| {r.f:g} | {r.re_star:g} | {r.option} | {r.n_planned} ({getattr(r, 'n_no_flow', 0)}; {r.n_sample}) | "
+                     f"{r.n_above_cap} | "
                      f"{r.n_no_pocket} / {r.n_failed} | {val(r.q05)} | {val(r.q50)} ({val(r.q50_lo)}-{val(r.q50_hi)}) | "
                      f"{val(r.q95)} | {val(r.q95_over_q05)} | "
                      + (f"{_num(fb['median'])}, {_num(fb.q95_over_q05)}" if fb is not None else "") + " | "
