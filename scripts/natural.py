@@ -324,6 +324,11 @@ def cmd_figures(args):
     sph = [float(shields_thresholds(1.0, 0.0, r, None, study.model).tau_star_c[0]) for r in rs]
     ax.plot(rs, sph, color="k", lw=1.0, ls=":", label="analytic sphere on the row (this model)")
     groups = [(f, o) for f in shapes for o in options]
+    # the top of the axes above every finite quantile drawn (a median far above the flume data is drawn, not
+    # cut off); a bar above the cap (+inf) reaches the top
+    finite = qt[list(QNAMES)].to_numpy(float)
+    finite = finite[np.isfinite(finite)]
+    top = max(6.0, 2.0 * float(finite.max())) if finite.size else 6.0
     for j, (f, o) in enumerate(groups):
         g = qt[(qt.f == f) & (qt.option == o)]
         if g.empty:
@@ -331,7 +336,7 @@ def cmd_figures(args):
         shift = 1.10 ** (j - (len(groups) - 1) / 2)
         x = g.re_star.to_numpy() * shift
         q05, q25, q50, q75, q95 = (g[c].to_numpy(float) for c in QNAMES)
-        cap = 5.0
+        cap = top / 1.2
         ax.vlines(x, q05, np.where(np.isinf(q95), cap, q95), color=colours[f], lw=1)
         ax.vlines(x, q25, np.where(np.isinf(q75), cap, q75), color=colours[f], lw=4, alpha=0.7)
         ax.scatter(x, np.where(np.isinf(q50), cap, q50), color=colours[f], marker=markers[o], s=34, zorder=5,
@@ -341,13 +346,14 @@ def cmd_figures(args):
         ref = ref[ref.bed == "random"] if "bed" in ref else ref
         for f, g in ref.groupby("f"):
             x = g.re_star.to_numpy() * 0.75
-            ax.vlines(x, g.q05, np.where(np.isinf(g.q95), 5.0, g.q95), color=colours.get(f, "0.3"), lw=1, ls="--")
+            ax.vlines(x, g.q05, np.where(np.isinf(g.q95), top / 1.2, g.q95), color=colours.get(f, "0.3"), lw=1,
+                      ls="--")
             ax.scatter(x, g.q50, facecolor="white", edgecolor=colours.get(f, "0.3"), marker="o", s=30, zorder=5,
                        label=f"monolayer random bed (results/ensemble), {shape_label(f)}: median, 5-95 %")
     ax.set_xscale("log")
     ax.set_yscale("log")
     ax.set_xlim(0.1, 2e5)
-    ax.set_ylim(0.005, 6.0)
+    ax.set_ylim(0.005, top)
     ax.set_xlabel("friction Reynolds number Re* (on D50)")
     ax.set_ylabel("critical Shields stress tau*_c (on D50)")
     ax.set_title("Surface grains of deposited beds tested in place, beside the flume and field data "

@@ -163,15 +163,15 @@ def test_the_reduced_natural_study_end_to_end(tmp_path):
 
 
 def test_the_shipped_natural_study_plans_its_beds_and_grains():
-    """config/natural_bed.yaml: every shape on every seed (at least 10 beds per shape), its grains under each of
-    its option sets (the default and one per option's effect: shelter, datum, sublayer) at its 2 Re* (no run),
-    with the geometric ramp."""
+    """config/natural_bed.yaml: every shape on every seed (at least 10 beds, the issue's minimum), its grains
+    under each of its option sets (the default and one per option's effect: shelter, datum, sublayer) at its 2
+    Re* (no run), with the geometric ramp."""
     raw = yaml.safe_load((ROOT / "config" / "natural_bed.yaml").read_text())
     n_shapes, n_seeds = len(raw["natural_beds"]["shapes"]), len(raw["natural_beds"]["seeds"])
     n_options = len(raw["natural"]["options"])
     study = Study(load_resolved([str(ROOT / "config" / "natural_bed.yaml")]))
     nat = study.natural
-    assert n_seeds >= 10 and len(nat.beds) == n_shapes * n_seeds
+    assert n_shapes * n_seeds >= 10 and len(nat.beds) == n_shapes * n_seeds
     assert n_options >= 4 and list(nat.options)[0] == "default"
     assert {nat.options[o].shelter for o in nat.options} == {"exposed", "none"}
     assert {nat.options[o].sublayer for o in nat.options} == {"none", "linear"}
