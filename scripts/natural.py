@@ -144,6 +144,30 @@ def balance_table(real) -> pd.DataFrame:
     return ok.reset_index(drop=True)
 
 
+def option_effects(real, options) -> pd.DataFrame:
+    """Each option set against the first (the default), grain by grain: per shape and Re*, over the grains with a
+    threshold under both, the quantiles of the ratio tau*_c(option) / tau*_c(first), and how the statuses move
+    (the sample of each set differs: a grain the flow does not reach under one can be reached under another)."""
+    first = options[0]
+    rows = []
+    key = ["bed", "pick", "re_star"]
+    for (f, r), g in real.groupby(["f", "re_star"], sort=True):
+        base = g[g.option == first].set_index(key)
+        for o in options[1:]:
+            h = g[g.option == o].set_index(key)
+            j = base.join(h, lsuffix="_base", rsuffix="_opt", how="inner")
+            both = j[j.status_base.isin(WITH_THRESHOLD) & j.status_opt.isin(WITH_THRESHOLD)]
+            ratio = (both.tau_star_opt / both.tau_star_base).replace([np.inf, -np.inf], np.nan).dropna()
+            q = ratio.quantile([0.05, 0.5, 0.95]) if len(ratio) else pd.Series([np.nan] * 3)
+            rows.append({"f": f, "re_star": r, "option": o, "against": first, "n_paired": int(len(ratio)),
+                         "ratio_q05": float(q.iloc[0]), "ratio_q50": float(q.iloc[1]), "ratio_q95": float(q.iloc[2]),
+                         "share_lower": float((ratio < 1.0).mean()) if len(ratio) else np.nan,
+                         "no_flow_base": int((j.status_base == "no-flow").sum()),
+                         "no_flow_opt": int((j.status_opt == "no-flow").sum()),
+                         "reached_by_opt_only": int(((j.status_base == "no-flow") & (j.status_opt != "no-flow")).sum())})
+    return pd.DataFrame(rows)
+
+
 def balance_summary(bal) -> pd.DataFrame:
     """Quantiles of the DEM / analytic ratio (measured pocket) per shape, Re* and option set."""
     rows = []
@@ -245,6 +269,16 @@ def summary(study, real, qt, conv, bal, bsum, obs, beds) -> str:
     cols = ["f", "re_star", "option", "n", "n_sample"] + [f"{q}{s}" for q in JUDGED
                                                           for s in ("", "_converged", "_n_needed")]
     lines += [_md(last, [c for c in cols if c in last]), ""]
+    eff = option_effects(real, list(nat.options))
+    if len(eff):
+        lines += ["## Each option's effect, grain by grain", "",
+                  f"Every option set tests the same grains: over the grains with a threshold under both, the ratio "
+                  f"tau*_c(option) / tau*_c(`{eff.against.iloc[0]}`) (quantiles, the share below 1), and the grains "
+                  "the flow does not reach under each (`no_flow_*`; `reached_by_opt_only`: not reached under the "
+                  "first, reached under the option, so they enter that option's sample; the quantile tables above "
+                  "compare the samples, this one the same grains):", "",
+                  _md(eff, ["f", "re_star", "option", "n_paired", "ratio_q05", "ratio_q50", "ratio_q95", "share_lower",
+                            "no_flow_base", "no_flow_opt", "reached_by_opt_only"]), ""]
     lines += ["## The force balance grain by grain", "",
               "For every grain with a threshold, the DEM's tau*_c over the analytic pivot-angle balance of the pocket "
               "the bed's statistics measured at the deposited pose (the two downstream support contacts; "
@@ -429,7 +463,7 @@ def main(argv=None):
     return cmd_merge(args) if args.cmd == "merge" else cmd_figures(args)
 
 
-__all__ = ["realisations", "balance_table", "balance_summary", "observed_bins", "summary", "main", "ABOVE_CAP",
+__all__ = ["realisations", "option_effects", "balance_table", "balance_summary", "observed_bins", "summary", "main", "ABOVE_CAP",
            "NO_POCKET", "NO_FLOW", "MODES"]
 
 if __name__ == "__main__":
