@@ -358,11 +358,11 @@ def cmd_figures(args):
     sph = [float(shields_thresholds(1.0, 0.0, r, None, study.model).tau_star_c[0]) for r in rs]
     ax.plot(rs, sph, color="k", lw=1.0, ls=":", label="analytic sphere on the row (this model)")
     groups = [(f, o) for f in shapes for o in options]
-    # the top of the axes above every finite quantile drawn (a median far above the flume data is drawn, not
-    # cut off); a bar above the cap (+inf) reaches the top
-    finite = qt[list(QNAMES)].to_numpy(float)
+    # the top of the axes ten times above every finite median (a median far above the flume data is drawn, not
+    # cut off, and the spread of the flume data stays readable); a bar above the top or the cap reaches the top
+    finite = qt["q50"].to_numpy(float)
     finite = finite[np.isfinite(finite)]
-    top = max(6.0, 2.0 * float(finite.max())) if finite.size else 6.0
+    top = max(6.0, 10.0 * float(finite.max())) if finite.size else 6.0
     for j, (f, o) in enumerate(groups):
         g = qt[(qt.f == f) & (qt.option == o)]
         if g.empty:
@@ -371,8 +371,8 @@ def cmd_figures(args):
         x = g.re_star.to_numpy() * shift
         q05, q25, q50, q75, q95 = (g[c].to_numpy(float) for c in QNAMES)
         cap = top / 1.2
-        ax.vlines(x, q05, np.where(np.isinf(q95), cap, q95), color=colours[f], lw=1)
-        ax.vlines(x, q25, np.where(np.isinf(q75), cap, q75), color=colours[f], lw=4, alpha=0.7)
+        ax.vlines(x, q05, np.minimum(q95, cap), color=colours[f], lw=1)
+        ax.vlines(x, q25, np.minimum(q75, cap), color=colours[f], lw=4, alpha=0.7)
         ax.scatter(x, np.where(np.isinf(q50), cap, q50), color=colours[f], marker=markers[o], s=34, zorder=5,
                    edgecolor="k", lw=0.5, label=f"natural bed, {shape_label(f)}, {o}: median, 25-75 %, 5-95 %")
     if args.reference and Path(args.reference).exists():
@@ -391,7 +391,7 @@ def cmd_figures(args):
     ax.set_xlabel("friction Reynolds number Re* (on D50)")
     ax.set_ylabel("critical Shields stress tau*_c (on D50)")
     ax.set_title("Surface grains of deposited beds tested in place, beside the flume and field data "
-                 "(bars reaching the top: above the load cap)\n" + caption, fontsize=8)
+                 "(bars reaching the top: above it or above the load cap)\n" + caption, fontsize=8)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
     save(fig, figs / "natural_shields.png", dpi=DPI, bbox_inches="tight")
