@@ -171,12 +171,16 @@ def block_natural_table():
     beds = pd.read_csv(d / "beds.csv")
     per = beds.groupby("f").size()
     grains = q.groupby(["f", "re_star", "option"]).n_planned.first()
+    def span(x, fmt="{:.0f}"):
+        lo, hi = fmt.format(x.min()), fmt.format(x.max())
+        return lo if lo == hi else f"{lo}-{hi}"
+
+    wall = beds.deposit_wall_s / 60.0
     lines = [f"{len(beds)} beds ({', '.join(f'{n} of f = {f:g}' for f, n in per.sort_index(ascending=False).items())}; "
-             f"{int(beds.n_grains.min())}-{int(beds.n_grains.max())} grains and {int(beds.n_surface.min())}-"
-             f"{int(beds.n_surface.max())} surface grains each, porosity {beds.porosity.min():.3f}-"
-             f"{beds.porosity.max():.3f}), {int(grains.min())}-{int(grains.max())} test grains per shape, Re* and "
-             f"option set; deposit wall time per bed {beds.deposit_wall_s.min() / 60:.1f}-"
-             f"{beds.deposit_wall_s.max() / 60:.1f} min (one core), peak memory {beds.peak_rss_mb.max():.0f} MB.", "",
+             f"{span(beds.n_grains)} grains and {span(beds.n_surface)} surface grains each, porosity "
+             f"{span(beds.porosity, '{:.3f}')}), {span(grains)} test grains per shape, Re* and option set; deposit wall "
+             f"time per bed (one core, beside other jobs) median {wall.median():.1f} min, {span(wall, '{:.1f}')} min; "
+             f"peak memory {beds.peak_rss_mb.max():.0f} MB.", "",
              "| f | Re* | options | grains (no flow; in the sample) | above the cap | cannot rest / failed | 5 % | median (95 % "
              "interval) | 95 % | q95/q05 | flume median, q95/q05 | DEM / balance, median (n) |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|"]

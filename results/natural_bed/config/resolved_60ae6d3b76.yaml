@@ -321,6 +321,7 @@ natural:
   bootstrap: 2000
   dem:
     n_spheres: 41
+    ramp_shape: geometric
     rel_tol: 0.01
     tau_cap_factor: 20
   n_grains: 40
@@ -330,6 +331,8 @@ natural:
     shelter: none
   - datum: mean
     name: datum-mean
+  - name: sublayer
+    sublayer: linear
   re_star:
   - 1
   - 1000
@@ -351,6 +354,10 @@ natural_beds:
   - 2
   - 3
   - 4
+  - 5
+  - 6
+  - 7
+  - 8
   shapes:
   - shape: sphere
   - f: 0.7
