@@ -56,7 +56,6 @@ natural:                    # surface grains tested in place (yade_scripts/natur
     rel_tol: 1.0e-2
     tau_cap_factor: 20
     # The load rises at the rate of the row's ramp up to the first guess, then by the same fraction per
-    # sqrt(a/g): the cap of 20 guesses is reached in 4 ramp times instead of 20, still quasi-static
-    # (measured on 48 grains in place: the same status for all, the thresholds within 0.97-1.004 of the
-    # linear ramp's, median 1.000; half the wall time).
+    # sqrt(a/g): the cap of 20 guesses is reached in 1 + ln 20 = 4 ramp times instead of 20, still
+    # quasi-static, every trial on one shared history (docs/dem.md).
     ramp_shape: geometric
