@@ -13,6 +13,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 import sys
 import time
 from collections import OrderedDict
@@ -198,6 +199,26 @@ def check(spec):
     return checked(spec)[:3]
 
 
+#: The grains in place this process has prepared, by their inputs and their bed files' modification times: the
+#: worker checks every case of a batch before the first runs, then runs each (and a retry with half the time
+#: step), and each of these needs the same scene pieces (pure numpy, 50-100 ms for a spheroid's neighbourhood).
+#: The scene pieces are only read, never changed, after :func:`~yade_scripts.natural.inplace.prepare`.
+_PREPARED: dict = {}
+_PREPARED_MAX = 128
+
+
+def _prepared(prepare, natural, *args):
+    folder = os.path.dirname(os.path.abspath(natural.bed))
+    stamp = tuple(os.stat(os.path.join(folder, n)).st_mtime_ns if os.path.exists(os.path.join(folder, n)) else None
+                  for n in ("bed.npz", "stats.json", "surface_grains.csv"))
+    key = (natural, args, stamp)
+    if key not in _PREPARED:
+        if len(_PREPARED) >= _PREPARED_MAX:
+            _PREPARED.clear()
+        _PREPARED[key] = prepare(natural, *args)
+    return _PREPARED[key]
+
+
 def checked(spec):
     """:func:`check`, and for a grain in place its scene pieces and the flow's Re* (else None and the
     case's Re*): (flow, properties, resting geometry, in-place scene, Re* of the flow)."""
@@ -261,7 +282,7 @@ def checked(spec):
         if float(spec.f) != f_bed:
             raise NaturalError(f"f = {spec.f:g} differs from the bed's f = {f_bed:g} (natural.bed = {natural.bed!r}, "
                                f"a bed of {shape}s): a grain tested in place has the bed's shape")
-        inplace = prepare(natural, a, dem.n_spheres, model.r_bed_over_a * a, model.xi, model.kappa)
+        inplace = _prepared(prepare, natural, a, dem.n_spheres, model.r_bed_over_a * a, model.xi, model.kappa)
         # the bed's roughness sets the profile's y0; its Re* is the bed's (on D50), the grain's own u* d / nu
         model = dataclasses.replace(model, y0_over_2r=inplace.y0_over_2r)
         re_flow = float(spec.re_star) * inplace.d_over_d50

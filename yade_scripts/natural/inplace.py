@@ -430,10 +430,10 @@ def prepare(spec: InPlaceSpec, a_engine, n_spheres, r_bed, xi, kappa=0.41) -> In
         return np.column_stack((s * (p[:, 0] - c_i[0]), s * (p[:, 1] - datum_abs) + y_virtual, s * (p[:, 2] - c_i[2])))
 
     centres, radii, owners = [], [], []
-    for g, pos, q, (ms, mr) in zip(nb["grains"], nb["pos"], nb["quat"], nb["members"]):
+    axes = quat_axis(np.asarray(nb["quat"], float).reshape(-1, 4))  # every neighbour's major axis at once
+    for g, pos, e, (ms, mr) in zip(nb["grains"], nb["pos"], axes, nb["members"]):
         if g == i:
             continue
-        e = quat_axis(np.array([q]))[0]
         mc = np.asarray(pos)[None, :] + np.asarray(ms)[:, None] * e[None, :]
         mr = np.asarray(mr, float)
         if not np.any(np.linalg.norm(mc - c_i, axis=1) - mr < reach):
