@@ -195,6 +195,8 @@ rule natural_merge:
         convergence=f"{OUT}/natural/convergence.csv",
         balance=f"{OUT}/natural/balance.csv",
         observed=f"{OUT}/natural/observed_bins.csv",
+        beds=f"{OUT}/natural/bed_quantiles.csv",
+        across=f"{OUT}/natural/across_beds.csv",
         md=f"{OUT}/natural/summary.md",
     log:
         f"{OUT}/logs/natural/merge.log",

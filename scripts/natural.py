@@ -13,8 +13,12 @@ the per-grain force balance, and the figures.
   one, how far the grain moved while it settled, the cost;
 - ``quantiles.csv``: per shape, Re* and option set, the counts (planned, with a threshold, above the cap,
   cannot rest, failed), the 5, 25, 50, 75 and 95 % quantiles of tau*_c (D50) with bootstrap 95 % intervals,
-  q95/q05 and the mode shares (the rules of :mod:`scripts.ensemble`: a grain above the cap stays in the
+  q95/q05 (and, where q95 is above the cap, the lower bounds ``q95_at_least`` and ``q95_over_q05_at_least``:
+  :func:`with_censored_bounds`) and the mode shares (the rules of :mod:`scripts.ensemble`: a grain above the cap stays in the
   sample as censored, one that cannot rest or failed is counted but has no threshold);
+- ``bed_quantiles.csv``: the 5, 25 and 50 % quantiles of each bed's own test grains (each bed as one flume bed),
+  with bootstrap intervals; ``across_beds.csv``: each of these across the beds (median, smallest, largest, their
+  ratio, the median over the flume median of its Re*);
 - ``convergence.csv``: the same quantiles over the first N test grains (the beds taken in turn: pick 0 of
   every bed, then pick 1, ...), with the convergence rule at the full N (:mod:`scripts.ensemble`);
 - ``balance.csv``: per grain with a threshold, the DEM's tau*_c beside the analytic pivot-angle balance
@@ -29,6 +33,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 import sys
 from pathlib import Path
 
@@ -85,7 +90,9 @@ def realisations(study, batch_files) -> pd.DataFrame:
         rows.append({**row, "status": rec.get("status", "failed"), "reason": rec.get("reason") or "",
                      "grain": n.get("grain"), "d_over_d50": d, "tau_star": d50(tau) if rec.get("status") in WITH_THRESHOLD
                      else math.nan, "tau_star_grain": math.nan if tau is None else float(tau),
-                     "tau_lower_bound": d50(rec.get("tau_star_lo")), "mode": rec.get("mode") or "none",
+                     "tau_lower_bound": d50(rec.get("tau_star_lo")),
+                     "tau_cap": d50(cap_of(rec.get("reason"))) if rec.get("status") in ABOVE_CAP else math.nan,
+                     "mode": rec.get("mode") or "none",
                      "datum": datum, "shelter": (n.get("options") or {}).get("shelter", ""),
                      "members": (n.get("options") or {}).get("members", ""),
                      "pivot_angle_deg": st.get("pivot_angle_deg"), "pivot_angle_x_deg": st.get("pivot_angle_x_deg"),
@@ -96,6 +103,88 @@ def realisations(study, batch_files) -> pd.DataFrame:
                      "moved_from_deposit_over_a": (rec.get("settled") or {}).get("moved_from_deposit_over_a"),
                      "lift_over_a": n.get("lift_over_a"), "n_trapped": rec.get("n_trapped"), "steps": rec.get("steps"),
                      "wall_time_s": rec.get("total_wall_time_s", rec.get("wall_time_s"))})
+    return pd.DataFrame(rows)
+
+
+_CAP_REASON = re.compile(r"below the cap tau\* = ([0-9.eE+-]+)")
+#: The cap in a record's reason is printed to 4 significant digits: read as a lower bound, it is taken this much
+#: lower (half a unit of the 4th digit, relative), so it never exceeds the load the grain withstood.
+CAP_PRINT_REL = 5e-4
+
+
+def cap_of(reason) -> float | None:
+    """The load cap of a grain that did not pass below it, from its record's reason (``no passage below the cap
+    tau* = X``, on the grain's own d_eq as the record's tau*), lowered by the print precision: a lower bound of
+    its threshold. None for any other reason.
+
+    >>> round(cap_of("no passage below the cap tau* = 725.4"), 2), cap_of("passed")
+    (725.04, None)
+    """
+    m = _CAP_REASON.search(reason or "")
+    return float(m.group(1)) * (1.0 - CAP_PRINT_REL) if m else None
+
+
+def with_censored_bounds(qt, reached) -> pd.DataFrame:
+    """``qt`` with ``q95_at_least`` and ``q95_over_q05_at_least``: where q95 is above the cap, the q95 of the sample
+    with each grain above it at its own cap (``tau_cap``, the load it withstood), which no true q95 is below (a
+    censored value is replaced by a lower bound of it, and a quantile does not fall when values rise); where q95
+    has a value, the same value. So the spread of a group with grains above the cap is at least the ratio given."""
+    if qt.empty:
+        return qt
+    from scripts.ensemble import quantiles
+
+    rows = []
+    for key, g in reached.groupby(list(KEYS), sort=True):
+        t = g.tau_star[g.status.isin(WITH_THRESHOLD)].astype(float).to_numpy()
+        caps = g.tau_cap[g.status.isin(ABOVE_CAP)].astype(float).to_numpy()
+        caps = np.where(np.isfinite(caps), caps, np.inf)  # a cap that could not be read: no bound from it
+        q = quantiles(np.concatenate([t, caps]))
+        rows.append({**dict(zip(KEYS, key)), "q95_bound": q[4]})
+    b = pd.DataFrame(rows)
+    qt = qt.merge(b, on=list(KEYS), how="left")
+    q95 = qt.q95.astype(float)
+    bound = np.where(np.isfinite(q95), q95, qt.pop("q95_bound").astype(float))
+    at = qt.columns.get_loc("q95_over_q05") + 1
+    qt.insert(at, "q95_at_least", bound)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        qt.insert(at + 1, "q95_over_q05_at_least", np.where(qt.q05.astype(float) > 0, bound / qt.q05.astype(float),
+                                                            np.nan))
+    return qt
+
+
+#: The per-bed quantiles: each bed's surface grains as one flume bed, its quantiles its thresholds at which that
+#: share of its grains the flow reaches has passed.
+BED_QUANTILES = ("q05", "q25", "q50")
+
+
+def bed_table(reached, n_boot, seed) -> pd.DataFrame:
+    """Per bed, shape, Re* and option set: the quantiles of tau*_c over the bed's own test grains the flow reaches
+    (the rules of the quantile table: a grain above the cap censored), with bootstrap intervals."""
+    keys = ("bed", "bed_seed") + KEYS
+    t = quantile_table(reached, n_boot, seed, keys=keys)
+    cols = list(keys) + ["n_planned", "n_sample", "n_above_cap"] + [f"{q}{s}" for q in BED_QUANTILES
+                                                                     for s in ("", "_lo", "_hi")]
+    return t[[c for c in cols if c in t]]
+
+
+def across_beds(bt, obs) -> pd.DataFrame:
+    """Per shape, Re* and option set, each per-bed quantile across the beds: the median over the beds, the
+    smallest and largest, their ratio (the spread of the beds, as the flume data's spread is over experiments,
+    each one bed), and the median over the flume median of the bin of that Re*."""
+    rows = []
+    flume = obs[(obs.kind == "study") & (obs.source == "flume")] if len(obs) else obs
+    for key, g in bt.groupby(list(KEYS), sort=True):
+        row = {**dict(zip(KEYS, key)), "n_beds": int(len(g))}
+        fb = flume[flume.re_star == key[1]] if len(flume) else flume
+        fmed = float(fb["median"].iloc[0]) if len(fb) else math.nan
+        for q in BED_QUANTILES:
+            v = g[q].astype(float).to_numpy()
+            med = float(np.median(v)) if len(v) else math.nan  # +inf where more than half the beds are above it
+            lo, hi = (float(v.min()), float(v.max())) if len(v) else (math.nan, math.nan)
+            row[f"{q}_median"], row[f"{q}_min"], row[f"{q}_max"] = med, lo, hi
+            row[f"{q}_max_over_min"] = hi / lo if lo > 0 and np.isfinite(hi) else (math.inf if lo > 0 else math.nan)
+            row[f"{q}_median_over_flume"] = med / fmed if fmed > 0 else math.nan
+        rows.append(row)
     return pd.DataFrame(rows)
 
 
@@ -206,7 +295,7 @@ def observed_bins(re_stars) -> pd.DataFrame:
     return pd.concat(out, ignore_index=True)
 
 
-def summary(study, real, qt, conv, bal, bsum, obs, beds) -> str:
+def summary(study, real, qt, conv, bal, bsum, obs, beds, ab=None) -> str:
     nat = study.natural
     opts = "; ".join(f"`{k}`: " + ", ".join(f"{a} {v}" for a, v in o.as_dict().items()) for k, o in nat.options.items())
     lines = [
@@ -236,8 +325,11 @@ def summary(study, real, qt, conv, bal, bsum, obs, beds) -> str:
         "## Quantiles of tau*_c (on D50)",
         "",
         _md(qt, ["f", "re_star", "option", "shelter", "datum", "n_planned", "n_no_flow", "n_sample", "n_above_cap", "n_no_pocket", "n_failed", "q05",
-                 "q25", "q50", "q75", "q95", "q50_lo", "q50_hi", "q95_over_q05", "share_R", "share_S", "share_SC",
-                 "share_M"]),
+                 "q25", "q50", "q75", "q95", "q50_lo", "q50_hi", "q95_over_q05", "q95_at_least",
+                 "q95_over_q05_at_least", "share_R", "share_S", "share_SC", "share_M"]),
+        "",
+        "Where q95 is above the cap, `q95_at_least` is the q95 with each grain above the cap at its own cap (the "
+        "load it withstood): the true q95 is not below it, nor the spread q95/q05 below `q95_over_q05_at_least`.",
         "",
         "## Against the flume and field data",
         "",
@@ -257,10 +349,23 @@ def summary(study, real, qt, conv, bal, bsum, obs, beds) -> str:
         for row in qt[qt.re_star == r].itertuples():
             where = ("" if not (np.isfinite(row.q50) and np.isfinite(fb["median"])) else
                      f", {row.q50 / fb['median']:.2g} times the flume median")
-            parts.append(f"{shape_label(row.f)} `{row.option}`: median {_fmt(row.q50, 3)}{where}, q95/q05 "
-                         f"{_fmt(row.q95_over_q05, 3)}")
+            spread = (_fmt(row.q95_over_q05, 3) if np.isfinite(row.q95_over_q05) else
+                      f"at least {_fmt(row.q95_over_q05_at_least, 3)}")
+            parts.append(f"{shape_label(row.f)} `{row.option}`: median {_fmt(row.q50, 3)}{where}, q95/q05 {spread}")
         lines.append(f"- Re* = {r:g}: flume median {_fmt(fb['median'], 3)}, q95/q05 {_fmt(fb.q95_over_q05, 3)} "
                      f"(n = {int(fb.n)}); " + "; ".join(parts))
+    if ab is not None and len(ab):
+        lines += ["", "## Bed by bed", "",
+                  "A flume experiment gives one threshold for one bed, and the flume data's spread is over "
+                  "experiments. So each bed's test grains are also taken as one bed: its quantiles of tau*_c "
+                  "(bed_quantiles.csv, with bootstrap intervals; q05: the load at which 5 % of the bed's grains the "
+                  "flow reaches have passed), and across the beds their median, smallest, largest and the ratio of "
+                  "these (the range of n beds spans about their (1/(n+1), n/(n+1)) quantiles: for 10 beds about "
+                  "q09 to q91, a little narrower than the flume's q05 to q95), and the median over the flume "
+                  "median of that Re*:", "",
+                  _md(ab, ["f", "re_star", "option", "n_beds"] + [f"{q}_{s}" for q in BED_QUANTILES
+                                                                  for s in ("median", "min", "max", "max_over_min",
+                                                                            "median_over_flume")]), ""]
     lines += ["", "## How the quantiles converge with N", "",
               "Quantiles over the first N test grains (the beds in turn); at the full N the rule of the ensembles "
               "(a judged quantile moves less than 2 % from N/2 to N and its bootstrap interval is narrower than 5 % of "
@@ -308,8 +413,10 @@ def cmd_merge(args):
     real.to_csv(out / "realisations.csv", index=False, float_format="%.6g")
     reached = real[~real.status.isin(NO_FLOW)]
     qt = with_no_flow(quantile_table(reached, nat.bootstrap, nat.seed, keys=KEYS), real)
-    qt = with_options(qt, nat)
+    qt = with_options(with_censored_bounds(qt, reached), nat)
     qt.to_csv(out / "quantiles.csv", index=False, float_format="%.6g")
+    bt = with_options(bed_table(reached, min(500, nat.bootstrap), nat.seed), nat)
+    bt.to_csv(out / "bed_quantiles.csv", index=False, float_format="%.6g")
     conv = convergence_table(reached, min(1000, nat.bootstrap), nat.seed, keys=KEYS)
     conv.to_csv(out / "convergence.csv", index=False, float_format="%.6g")
     bal = balance_table(real)
@@ -317,8 +424,10 @@ def cmd_merge(args):
     bsum = with_options(balance_summary(bal), nat)
     obs = observed_bins(nat.re_star)
     obs.to_csv(out / "observed_bins.csv", index=False, float_format="%.6g")
+    ab = with_options(across_beds(bt, obs), nat)
+    ab.to_csv(out / "across_beds.csv", index=False, float_format="%.6g")
     beds = pd.read_csv(args.beds) if args.beds else pd.DataFrame()
-    (out / "summary.md").write_text(summary(study, real, qt, conv, bal, bsum, obs, beds))
+    (out / "summary.md").write_text(summary(study, real, qt, conv, bal, bsum, obs, beds, ab))
     print(f"wrote {out}: {len(real)} realisations, {int((real.status == 'missing').sum())} missing", file=sys.stderr)
     return 0
 
@@ -463,7 +572,7 @@ def main(argv=None):
     return cmd_merge(args) if args.cmd == "merge" else cmd_figures(args)
 
 
-__all__ = ["realisations", "option_effects", "balance_table", "balance_summary", "observed_bins", "summary", "main", "ABOVE_CAP",
+__all__ = ["realisations", "cap_of", "with_censored_bounds", "bed_table", "across_beds", "option_effects", "balance_table", "balance_summary", "observed_bins", "summary", "main", "ABOVE_CAP",
            "NO_POCKET", "NO_FLOW", "MODES"]
 
 if __name__ == "__main__":

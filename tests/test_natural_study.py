@@ -121,6 +121,64 @@ def test_the_observations_in_the_study_bins():
     assert field.n.sum() == 80  # every field point in one half-decade bin
 
 
+def _group(thresholds, caps, f=1.0, re_star=1.0, option="default", bed="b", seed=1):
+    rows = [{"bed": bed, "bed_seed": seed, "f": f, "re_star": re_star, "option": option, "status": "ok", "tau_star": t,
+             "tau_cap": math.nan, "index": i, "mode": "R", "wall_time_s": 1.0} for i, t in enumerate(thresholds)]
+    rows += [{"bed": bed, "bed_seed": seed, "f": f, "re_star": re_star, "option": option, "status": "none",
+              "tau_star": math.nan, "tau_cap": c, "index": len(thresholds) + i, "mode": "none", "wall_time_s": 1.0}
+             for i, c in enumerate(caps)]
+    return pd.DataFrame(rows)
+
+
+def test_the_censored_q95_is_a_lower_bound_of_every_completion():
+    """Where q95 falls above the cap, q95_at_least (the grains above it at their own caps) is not above the q95 of
+    any sample whose censored grains lie above their caps, and it reaches the one where they lie at the caps; where
+    q95 has a value it is that value. The cap read from a record's reason never exceeds the printed cap."""
+    import numpy as np
+
+    from scripts.ensemble import quantile_table, quantiles
+    from scripts.natural import KEYS, cap_of, with_censored_bounds
+
+    rng = np.random.default_rng(3)
+    t = list(np.exp(rng.normal(0.0, 1.0, 37)))
+    caps = [30.0, 5.0, 80.0]  # one cap below some finite thresholds: the bound must still hold
+    df = _group(t, caps)
+    qt = with_censored_bounds(quantile_table(df, 50, 1, keys=KEYS), df)
+    row = qt.iloc[0]
+    assert math.isinf(row.q95) and np.isfinite(row.q95_at_least)
+    for _ in range(200):  # every completion: each censored grain somewhere above its cap
+        true = quantiles(np.array(t + [c * (1.0 + rng.exponential(3.0)) for c in caps]))[4]
+        assert true >= row.q95_at_least
+    assert quantiles(np.array(t + caps))[4] == pytest.approx(row.q95_at_least)
+    assert row.q95_over_q05_at_least == pytest.approx(row.q95_at_least / row.q05)
+    uncensored = _group(t + [2.0, 3.0, 4.0], [])
+    q = with_censored_bounds(quantile_table(uncensored, 50, 1, keys=KEYS), uncensored).iloc[0]
+    assert np.isfinite(q.q95) and q.q95_at_least == q.q95
+    assert cap_of("no passage below the cap tau* = 725.4 (the open ramp still moving)") <= 725.4
+    assert cap_of("no passage below the cap tau* = 725.4") == pytest.approx(725.4, rel=1e-3)
+    assert cap_of("the grain did not rest even at tau* = 3") is None
+
+
+def test_the_beds_taken_one_by_one_against_the_flume_median():
+    """Each bed's quantiles come from its own grains only, and across the beds the table gives their median,
+    range and ratio, and the median over the flume median of the same Re* (0.081 at Re* = 1, 0.056 at 1000)."""
+    import numpy as np
+
+    from scripts.natural import across_beds, bed_table, observed_bins
+
+    beds = [_group(list(np.linspace(1.0, 2.0, 21) * k), [], re_star=r, bed=f"b{k}", seed=k)
+            for k in (1, 2, 4) for r in (1.0, 1000.0)]
+    bt = bed_table(pd.concat(beds, ignore_index=True), 50, 1)
+    assert len(bt) == 6
+    assert bt.set_index(["bed", "re_star"]).loc[("b2", 1.0), "q50"] == pytest.approx(3.0)
+    ab = across_beds(bt, observed_bins([1.0, 1000.0])).set_index("re_star")
+    assert (ab.n_beds == 3).all()
+    assert ab.loc[1.0, "q50_median"] == pytest.approx(3.0) and ab.loc[1.0, "q50_max_over_min"] == pytest.approx(4.0)
+    assert ab.loc[1.0, "q05_min"] == pytest.approx(1.05)
+    assert ab.loc[1.0, "q50_median_over_flume"] == pytest.approx(3.0 / 0.081)
+    assert ab.loc[1000.0, "q50_median_over_flume"] == pytest.approx(3.0 / 0.056)
+
+
 @pytest.mark.slow
 @pytest.mark.yade
 @pytest.mark.skipif(not HAS_YADE, reason="YADE is not installed (make deps installs it)")
@@ -133,8 +191,9 @@ def test_the_reduced_natural_study_end_to_end(tmp_path):
     assert p.returncode == 0, p.stderr[-3000:]
     out = wf / "results" / "nat_tiny"
     for rel in ("natural/beds.csv", "natural/realisations.csv", "natural/quantiles.csv", "natural/convergence.csv",
-                "natural/balance.csv", "natural/observed_bins.csv", "natural/summary.md",
-                "figures/natural_shields.png", "figures/natural_balance.png"):
+                "natural/balance.csv", "natural/observed_bins.csv", "natural/bed_quantiles.csv",
+                "natural/across_beds.csv", "natural/summary.md", "figures/natural_shields.png",
+                "figures/natural_balance.png"):
         assert (out / rel).stat().st_size > 0, rel
     real = pd.read_csv(out / "natural" / "realisations.csv")
     assert len(real) == 6 and set(real.option) == {"default", "no-shelter"}
@@ -163,7 +222,7 @@ def test_the_reduced_natural_study_end_to_end(tmp_path):
 
 
 def test_the_shipped_natural_study_plans_its_beds_and_grains():
-    """config/natural_bed.yaml: every shape on every seed (at least 10 beds, the issue's minimum), its grains
+    """config/natural_bed.yaml: every shape on every seed (at least 10 beds of each shape, the issue's minimum), its grains
     under each of its option sets (the default and one per option's effect: shelter, datum, sublayer) at its 2
     Re* (no run), with the geometric ramp."""
     raw = yaml.safe_load((ROOT / "config" / "natural_bed.yaml").read_text())
@@ -171,7 +230,7 @@ def test_the_shipped_natural_study_plans_its_beds_and_grains():
     n_options = len(raw["natural"]["options"])
     study = Study(load_resolved([str(ROOT / "config" / "natural_bed.yaml")]))
     nat = study.natural
-    assert n_shapes * n_seeds >= 10 and len(nat.beds) == n_shapes * n_seeds
+    assert n_seeds >= 10 and len(nat.beds) == n_shapes * n_seeds
     assert n_options >= 4 and list(nat.options)[0] == "default"
     assert {nat.options[o].shelter for o in nat.options} == {"exposed", "none"}
     assert {nat.options[o].sublayer for o in nat.options} == {"none", "linear"}
