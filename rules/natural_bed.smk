@@ -221,6 +221,7 @@ rule natural_figures:
         quantiles=f"{OUT}/natural/quantiles.csv",
         balance=f"{OUT}/natural/balance.csv",
         observed=f"{OUT}/natural/observed_bins.csv",
+        across=f"{OUT}/natural/across_beds.csv",
         config=RESOLVED_CONFIG,
         reference=_reference,
     output:

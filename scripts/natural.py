@@ -456,16 +456,23 @@ def cmd_figures(args):
     colours = dict(zip(shapes, plt.cm.viridis(np.linspace(0.0, 0.8, max(1, len(shapes))))))
     markers = dict(zip(options, "osD^v<>ph*"))
 
-    # 1. the quantile bands on the Shields diagram, the observations binned, the monolayer ensemble
-    fig, ax = plt.subplots(figsize=(8.4, 5.8))
-    for source, m, c in (("flume", "s", "0.45"), ("field", "^", "0.65")):
-        b = obs[(obs.source == source) & (obs.kind == "half-decade")]
-        x = np.sqrt(b.re_star_lo * b.re_star_hi)
-        ax.errorbar(x, b["median"], yerr=[b["median"] - b.q25, b.q75 - b["median"]], fmt=m, color=c, ms=6, capsize=3,
-                    lw=1.2, mfc="white", label=f"{source} data: median and 25-75 % per half decade of Re*")
+    # 1. the quantile bands on the Shields diagram, the observations binned, the monolayer ensemble; beside it the
+    # beds taken one by one (each bed's own q05 and median, across the beds: their median and range)
+    across = pd.read_csv(d / "across_beds.csv") if (d / "across_beds.csv").exists() else pd.DataFrame()
+    if len(across):
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(14.0, 5.8), gridspec_kw={"width_ratios": [1.45, 1.0]})
+    else:
+        fig, ax = plt.subplots(figsize=(8.4, 5.8))
+        bx = None
     rs = np.logspace(-1, 4, 200)
     sph = [float(shields_thresholds(1.0, 0.0, r, None, study.model).tau_star_c[0]) for r in rs]
-    ax.plot(rs, sph, color="k", lw=1.0, ls=":", label="analytic sphere on the row (this model)")
+    for a_ in (ax, bx) if bx is not None else (ax,):
+        for source, m, c in (("flume", "s", "0.45"), ("field", "^", "0.65")):
+            b = obs[(obs.source == source) & (obs.kind == "half-decade")]
+            x = np.sqrt(b.re_star_lo * b.re_star_hi)
+            a_.errorbar(x, b["median"], yerr=[b["median"] - b.q25, b.q75 - b["median"]], fmt=m, color=c, ms=6,
+                        capsize=3, lw=1.2, mfc="white", label=f"{source} data: median and 25-75 % per half decade of Re*")
+        a_.plot(rs, sph, color="k", lw=1.0, ls=":", label="analytic sphere on the row (this model)")
     groups = [(f, o) for f in shapes for o in options]
     # the top of the axes ten times above every finite median (a median far above the flume data is drawn, not
     # cut off, and the spread of the flume data stays readable); a bar above the top or the cap reaches the top
@@ -499,10 +506,38 @@ def cmd_figures(args):
     ax.set_ylim(0.005, top)
     ax.set_xlabel("friction Reynolds number Re* (on D50)")
     ax.set_ylabel("critical Shields stress tau*_c (on D50)")
-    ax.set_title("Surface grains of deposited beds tested in place, beside the flume and field data "
-                 "(bars reaching the top: above it or above the load cap)\n" + caption, fontsize=8)
+    title = ("Surface grains of deposited beds tested in place, beside the flume and field data "
+             "(bars reaching the top: above it or above the load cap)")
+    if bx is None:
+        ax.set_title(title + "\n" + caption, fontsize=8)
+    else:
+        ax.set_title("Every grain: median, 25-75 %, 5-95 %", fontsize=8)
+        fig.suptitle(title + "\n" + caption, fontsize=8, y=1.03)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
+    if bx is not None:
+        for j, (f, o) in enumerate(groups):
+            g = across[(across.f == f) & (across.option == o)]
+            if g.empty:
+                continue
+            x = g.re_star.to_numpy() * 1.10 ** (j - (len(groups) - 1) / 2)
+            for q, filled in (("q05", True), ("q50", False)):
+                med, lo, hi = (g[f"{q}_{k}"].to_numpy(float) for k in ("median", "min", "max"))
+                cap = top / 1.2
+                bx.vlines(x, lo, np.minimum(hi, cap), color=colours[f], lw=2.5 if filled else 1.0,
+                          alpha=0.8 if filled else 0.6)
+                bx.scatter(x, np.where(np.isinf(med), cap, med), marker=markers[o], s=30, zorder=5, lw=0.6,
+                           facecolor=colours[f] if filled else "white", edgecolor="k" if filled else colours[f],
+                           label=(f"{shape_label(f)}, {o}" if filled else None))
+        bx.set_xscale("log")
+        bx.set_yscale("log")
+        bx.set_xlim(0.1, 2e5)
+        bx.set_ylim(0.005, top)
+        bx.set_xlabel("friction Reynolds number Re* (on D50)")
+        bx.set_title(f"Bed by bed ({int(across.n_beds.max())} beds per shape): each bed's 5 % quantile (filled) and "
+                     "median (open),\nthe median over the beds and their range", fontsize=8)
+        bx.grid(True, which="both", alpha=0.3)
+        bx.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
     save(fig, figs / "natural_shields.png", dpi=DPI, bbox_inches="tight")
     plt.close(fig)
 

@@ -182,16 +182,27 @@ def block_natural_table():
              f"time per bed (one core, beside other jobs) median {wall.median():.1f} min, {span(wall, '{:.1f}')} min; "
              f"peak memory {beds.peak_rss_mb.max():.0f} MB.", "",
              "| f | Re* | options | grains (no flow; in the sample) | above the cap | cannot rest / failed | 5 % | median (95 % "
-             "interval) | 95 % | q95/q05 | flume median, q95/q05 | DEM / balance, median (n) |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+             "interval) | 95 % | q95/q05 | flume median, q95/q05 | bed by bed: 5 %, median of the beds (range) | "
+             "DEM / balance, median (n) |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    across = (pd.read_csv(d / "across_beds.csv").set_index(["f", "re_star", "option"])
+              if (d / "across_beds.csv").exists() else None)
+
+    def at_least(v, bound):  # above the cap: the lower bound from each grain's own cap
+        return val(v) if math.isfinite(v) or not math.isfinite(bound) else f">= {_num(bound)}"
+
     for r in q.itertuples():
         fb = flume.loc[r.re_star] if r.re_star in flume.index else None
         b = bal[(bal.f == r.f) & (bal.re_star == r.re_star) & (bal.option == r.option)].ratio_measured.dropna()
+        a = across.loc[(r.f, r.re_star, r.option)] if across is not None and (r.f, r.re_star, r.option) in across.index \
+            else None
         lines.append(f"| {r.f:g} | {r.re_star:g} | {r.option} | {r.n_planned} ({getattr(r, 'n_no_flow', 0)}; {r.n_sample}) | "
                      f"{r.n_above_cap} | "
                      f"{r.n_no_pocket} / {r.n_failed} | {val(r.q05)} | {val(r.q50)} ({val(r.q50_lo)}-{val(r.q50_hi)}) | "
-                     f"{val(r.q95)} | {val(r.q95_over_q05)} | "
+                     f"{at_least(r.q95, getattr(r, 'q95_at_least', math.nan))} | "
+                     f"{at_least(r.q95_over_q05, getattr(r, 'q95_over_q05_at_least', math.nan))} | "
                      + (f"{_num(fb['median'])}, {_num(fb.q95_over_q05)}" if fb is not None else "") + " | "
+                     + (f"{_num(a.q05_median)} ({_num(a.q05_min)}-{_num(a.q05_max)})" if a is not None else "") + " | "
                      + (f"{_num(float(b.median()))} ({len(b)})" if len(b) else "") + " |")
     return "\n".join(lines) + "\n"
 
