@@ -6,9 +6,9 @@
 #   snakemake natural --configfile config/natural_bed.yaml                              # the same, by name
 #   snakemake natural --workflow-profile profiles/slurm --configfile config/natural_bed.yaml   # on a Slurm cluster
 #
-# 3 shapes x 8 seeds = 24 beds (each deposited once: its name carries the hash of its inputs); on each, the
+# 3 shapes x 10 seeds = 30 beds (each deposited once: its name carries the hash of its inputs); on each, the
 # first 40 grains of its pick order (surface grains spread over the surface and over the exposure), each with
-# 4 option sets on the same grains, at Re* = 1 and 1000 (on D50): 7680 DEM cases in 192 batches of 20 grains.
+# 4 option sets on the same grains, at Re* = 1 and 1000 (on D50): 9600 DEM cases in 240 batches of 20 grains.
 # An overlay of config/config.yaml that names the natural section only: the default study does not run.
 output_dir: results/natural_bed
 
@@ -29,11 +29,11 @@ natural_beds:               # the beds of the study: every shape on every seed
     - {shape: sphere}
     - {shape: spheroid, f: 0.7}
     - {shape: spheroid, f: 0.5}
-  seeds: [1, 2, 3, 4, 5, 6, 7, 8]   # 24 beds: 8 per shape; their deposits are a third of the study's cost
+  seeds: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10]   # 30 beds: 10 per shape; their deposits are a third of the study's cost
 
 natural:                    # surface grains tested in place (yade_scripts/natural/inplace.py: NaturalOptions)
   re_star: [1, 1000]        # the bed's Re*, u* D50 / nu
-  n_grains: 40              # per bed and option set: the first 40 of the bed's pick order (320 per shape)
+  n_grains: 40              # per bed and option set: the first 40 of the bed's pick order (400 per shape)
   options:                  # each option set on the same grains; a field left out takes its default
     - {name: default}       # datum displacement (Jackson 1981), ks = 2 D84 (Kamphuis 1974), the exposed part
                             # sheltered (Kirchner et al. 1990) with the drag of the mean of u^2 over it (Wiberg &
