@@ -167,11 +167,16 @@ def bed_table(reached, n_boot, seed) -> pd.DataFrame:
     return t[[c for c in cols if c in t]]
 
 
-def across_beds(bt, obs) -> pd.DataFrame:
-    """Per shape, Re* and option set, each per-bed quantile across the beds: the median over the beds, the
-    smallest and largest, their ratio (the spread of the beds, as the flume data's spread is over experiments,
-    each one bed), and the median over the flume median of the bin of that Re*."""
+def across_beds(bt, obs, n_boot=1000, seed=1) -> pd.DataFrame:
+    """Per shape, Re* and option set, each per-bed quantile across the beds: the median over the beds with its
+    bootstrap 95 % interval over the beds (``_median_lo``, ``_median_hi``) and the beds that interval's width says
+    the convergence rule's 5 % needs (``_beds_needed``, the width falling as 1/sqrt(n)), the smallest and largest,
+    their ratio (the spread of the beds, as the flume data's spread is over experiments, each one bed), and the
+    median over the flume median of the bin of that Re*."""
+    from scripts.ensemble import CONVERGED_WIDTH
+
     rows = []
+    rng = np.random.default_rng(seed)
     flume = obs[(obs.kind == "study") & (obs.source == "flume")] if len(obs) else obs
     for key, g in bt.groupby(list(KEYS), sort=True):
         row = {**dict(zip(KEYS, key)), "n_beds": int(len(g))}
@@ -181,7 +186,16 @@ def across_beds(bt, obs) -> pd.DataFrame:
             v = g[q].astype(float).to_numpy()
             med = float(np.median(v)) if len(v) else math.nan  # +inf where more than half the beds are above it
             lo, hi = (float(v.min()), float(v.max())) if len(v) else (math.nan, math.nan)
-            row[f"{q}_median"], row[f"{q}_min"], row[f"{q}_max"] = med, lo, hi
+            if len(v) >= 2:
+                boot = np.median(v[rng.integers(0, len(v), size=(n_boot, len(v)))], axis=1)
+                b_lo, b_hi = np.percentile(boot, [2.5, 97.5], method="inverted_cdf")
+            else:
+                b_lo = b_hi = math.nan
+            width = (b_hi - b_lo) / med if np.isfinite(med) and med > 0 and np.isfinite(b_hi) else math.nan
+            row[f"{q}_median"], row[f"{q}_median_lo"], row[f"{q}_median_hi"] = med, float(b_lo), float(b_hi)
+            row[f"{q}_beds_needed"] = (int(np.ceil(len(v) * (width / CONVERGED_WIDTH) ** 2)) if np.isfinite(width)
+                                       else math.nan)
+            row[f"{q}_min"], row[f"{q}_max"] = lo, hi
             row[f"{q}_max_over_min"] = hi / lo if lo > 0 and np.isfinite(hi) else (math.inf if lo > 0 else math.nan)
             row[f"{q}_median_over_flume"] = med / fmed if fmed > 0 else math.nan
         rows.append(row)
@@ -361,11 +375,13 @@ def summary(study, real, qt, conv, bal, bsum, obs, beds, ab=None) -> str:
                   "(bed_quantiles.csv, with bootstrap intervals; q05: the load at which 5 % of the bed's grains the "
                   "flow reaches have passed), and across the beds their median, smallest, largest and the ratio of "
                   "these (the range of n beds spans about their (1/(n+1), n/(n+1)) quantiles: for 10 beds about "
-                  "q09 to q91, a little narrower than the flume's q05 to q95), and the median over the flume "
-                  "median of that Re*:", "",
+                  "q09 to q91, a little narrower than the flume's q05 to q95), the median over the flume "
+                  "median of that Re*, and the median's bootstrap 95 % interval over the beds with the beds its "
+                  "width says the convergence rule (an interval narrower than 5 %) needs:", "",
                   _md(ab, ["f", "re_star", "option", "n_beds"] + [f"{q}_{s}" for q in BED_QUANTILES
-                                                                  for s in ("median", "min", "max", "max_over_min",
-                                                                            "median_over_flume")]), ""]
+                                                                  for s in ("median", "median_lo", "median_hi",
+                                                                            "beds_needed", "min", "max",
+                                                                            "max_over_min", "median_over_flume")]), ""]
     lines += ["", "## How the quantiles converge with N", "",
               "Quantiles over the first N test grains (the beds in turn); at the full N the rule of the ensembles "
               "(a judged quantile moves less than 2 % from N/2 to N and its bootstrap interval is narrower than 5 % of "
@@ -424,7 +440,7 @@ def cmd_merge(args):
     bsum = with_options(balance_summary(bal), nat)
     obs = observed_bins(nat.re_star)
     obs.to_csv(out / "observed_bins.csv", index=False, float_format="%.6g")
-    ab = with_options(across_beds(bt, obs), nat)
+    ab = with_options(across_beds(bt, obs, min(1000, nat.bootstrap), nat.seed), nat)
     ab.to_csv(out / "across_beds.csv", index=False, float_format="%.6g")
     beds = pd.read_csv(args.beds) if args.beds else pd.DataFrame()
     (out / "summary.md").write_text(summary(study, real, qt, conv, bal, bsum, obs, beds, ab))

@@ -177,6 +177,8 @@ def test_the_beds_taken_one_by_one_against_the_flume_median():
     assert ab.loc[1.0, "q05_min"] == pytest.approx(1.05)
     assert ab.loc[1.0, "q50_median_over_flume"] == pytest.approx(3.0 / 0.081)
     assert ab.loc[1000.0, "q50_median_over_flume"] == pytest.approx(3.0 / 0.056)
+    assert ab.loc[1.0, "q50_median_lo"] <= 3.0 <= ab.loc[1.0, "q50_median_hi"]
+    assert ab.loc[1.0, "q50_beds_needed"] > 3  # three beds a factor 4 apart: far from a 5 % interval
 
 
 @pytest.mark.slow
