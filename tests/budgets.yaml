@@ -1,8 +1,14 @@
-# Step budgets of the DEM (tests/test_budgets.py). A cell's steps are deterministic: the same code and
-# settings take the same steps on any machine. Each cell below is a case of the committed results and
-# must take at most its budget (settling included, the case run alone) and give its committed record.
-# A change that adds steps fails the test unless the budget is raised here, in the same commit, with the
-# reason appended to the cell's `history`.
+# Step budgets of the DEM (tests/test_budgets.py). A cell's steps are deterministic on one machine: the
+# same code and settings take the same steps. On another CPU they are not to the step: the maths libraries
+# (libm, numpy's SIMD loops, Eigen in YADE) take other code paths whose results differ in the last bit, a
+# grain's trajectory drifts from them, and the bisection ends a trial or two apart. The budgets were set on
+# the machine that committed the results; on an AMD EPYC with AVX2 (no AVX-512) the cells took up to 3.9 %
+# more steps (rolling +1.9 %, row-3d +3.9 %, the others within their budgets), every threshold within its rel_tol of
+# the committed record. So a cell must take at most its budget times (1 + cross_machine_margin): a change
+# that adds more steps than that fails the test unless the budget is raised here, in the same commit, with
+# the reason appended to the cell's `history`. Each cell below is a case of the committed results and must
+# also give its committed record (its threshold within rel_tol, its status and mode).
+cross_machine_margin: 0.05
 cells:
   - name: rolling
     case: {f: 0.9, alpha_deg: 15.0, re_star: 1.0, replica: 0}   # rolls straight out (the default study)

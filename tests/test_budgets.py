@@ -1,8 +1,9 @@
 """Step budgets and the regression sample: a few committed cases rerun, their steps and their numbers kept.
 
-A case's steps are deterministic (the same code and settings take the same steps), so a change that
-makes the DEM slower shows here as a number, not as a wall time: every cell of tests/budgets.yaml must
-take at most its budget. Raising a budget is allowed in the commit that needs it, with its reason in
+A case's steps are deterministic on one machine (the same code and settings take the same steps), so a
+change that makes the DEM slower shows here as a number, not as a wall time: every cell of
+tests/budgets.yaml must take at most its budget, with the file's cross-machine margin (on another CPU the
+maths libraries differ in the last bit and a trajectory drifts by a trial or two: a few per cent of steps). Raising a budget is allowed in the commit that needs it, with its reason in
 the file. The same cells are cases of the committed results (the default study's tables and the
 ensemble's realisations): their threshold must equal the committed record's within the case's rel_tol,
 with the same mode and status. A refactor that changes no result passes; a change that moves a number
@@ -71,8 +72,11 @@ def reruns(tmp_path_factory):
 def test_a_cell_takes_at_most_its_step_budget(reruns, i):
     entry, rec = BUDGETS["cells"][i], reruns[i]
     assert rec["status"] in ("ok", "rotated"), rec.get("reason")
-    assert rec["steps"] <= entry["steps"], (f"{entry['name']}: {rec['steps']} steps, budget {entry['steps']}: "
-                                            "raise it in tests/budgets.yaml with the reason, or find the steps")
+    margin = float(BUDGETS["cross_machine_margin"])
+    assert 0.0 <= margin <= 0.1, "the cross-machine margin hides no slowdown of more than 10 %"
+    assert rec["steps"] <= entry["steps"] * (1.0 + margin), (
+        f"{entry['name']}: {rec['steps']} steps, budget {entry['steps']} (+{margin:.0%} between machines): raise it "
+        "in tests/budgets.yaml with the reason, or find the steps")
 
 
 @pytest.mark.parametrize("i", range(len(BUDGETS["cells"])), ids=[e["name"] for e in BUDGETS["cells"]])

@@ -9,9 +9,10 @@ sliding and trapped grains) under every variant: ``default`` (the study's own DE
 lever undone or changed on its own (a few ``dem`` settings over the study's, config/levers.yaml says
 why each variant is the lever it stands for). Every case settles itself (no settled state reused from
 another case of the worker), so its steps are those of the cell run alone, settling included, as the
-step budgets count them (tests/budgets.yaml). Steps and thresholds are deterministic (the same code
-and settings give the same steps and numbers on any machine), so this is a reproducible study, not a
-timing benchmark: wall times stay in the records (runs.jsonl) and are compared nowhere. ``report``
+step budgets count them (tests/budgets.yaml). Steps and thresholds are deterministic on one machine (the
+same code and settings give the same steps and numbers; on another CPU the maths libraries differ in the
+last bit, and steps differ by a few per cent and thresholds within the bisection tolerance: see
+tests/budgets.yaml), so this is a reproducible study, not a timing benchmark: wall times stay in the records (runs.jsonl) and are compared nowhere. ``report``
 writes
 
 - ``levers.csv``: per variant and cell the status, mode, tau*_c, trials, trapped moves, steps (and the
