@@ -7,8 +7,11 @@
 #   snakemake natural --workflow-profile profiles/slurm --configfile config/natural_bed.yaml   # on a Slurm cluster
 #
 # 3 shapes x 10 seeds = 30 beds (each deposited once: its name carries the hash of its inputs); on each, the
-# first 40 grains of its pick order (surface grains spread over the surface and over the exposure), each with
-# 4 option sets on the same grains, at Re* = 1 and 1000 (on D50): 9600 DEM cases in 240 batches of 20 grains.
+# first 20 grains of its pick order (surface grains spread over the surface and over the exposure), each with
+# 4 option sets on the same grains, at Re* = 1 and 1000 (on D50): 4800 DEM cases in 120 batches of 20 grains.
+# 10 beds of 20 grains rather than 8 of 40: the beds are the unit a flume experiment compares with (one
+# threshold per bed), and 4800 cases fit about two hours on two cores; more grains (n_grains) or seeds
+# extend the study, finished beds and cases reused.
 # An overlay of config/config.yaml that names the natural section only: the default study does not run.
 output_dir: results/natural_bed
 
@@ -33,7 +36,7 @@ natural_beds:               # the beds of the study: every shape on every seed
 
 natural:                    # surface grains tested in place (yade_scripts/natural/inplace.py: NaturalOptions)
   re_star: [1, 1000]        # the bed's Re*, u* D50 / nu
-  n_grains: 40              # per bed and option set: the first 40 of the bed's pick order (400 per shape)
+  n_grains: 20              # per bed and option set: the first 20 of the bed's pick order (200 per shape)
   options:                  # each option set on the same grains; a field left out takes its default
     - {name: default}       # datum displacement (Jackson 1981), ks = 2 D84 (Kamphuis 1974), the exposed part
                             # sheltered (Kirchner et al. 1990) with the drag of the mean of u^2 over it (Wiberg &

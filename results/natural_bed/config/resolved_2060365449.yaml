@@ -324,7 +324,7 @@ natural:
     ramp_shape: geometric
     rel_tol: 0.01
     tau_cap_factor: 20
-  n_grains: 40
+  n_grains: 20
   options:
   - name: default
   - name: no-shelter
@@ -358,6 +358,8 @@ natural_beds:
   - 6
   - 7
   - 8
+  - 9
+  - 10
   shapes:
   - shape: sphere
   - f: 0.7
